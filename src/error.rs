@@ -1,0 +1,84 @@
+//! The crate's error type and the one exit-code table all four binaries share.
+//!
+//! | code | meaning |
+//! |---:|---|
+//! | 0 | done: formula written, plan found, plan valid |
+//! | 1 | a definite no: the plan is invalid, or the instance provably has no plan |
+//! | 2 | usage error, bad input file, I/O error |
+//! | 3 | the SAT solver failed: crashed, was killed, printed garbage or a wrong model |
+//! | 4 | a limit was reached (time, iterations, formula size) before an answer |
+//! | 130 / 143 | interrupted by SIGINT / SIGTERM |
+//!
+//! A broken pipe on stdout is not an error: the reader has all it wanted, exit 0.
+
+use crate::instance::InputError;
+
+/// Exit codes, named once (see the module table).
+pub mod exit {
+    /// Done.
+    pub const OK: u8 = 0;
+    /// A definite no: invalid plan, or no plan exists.
+    pub const NO: u8 = 1;
+    /// Usage, input or I/O error.
+    pub const ERROR: u8 = 2;
+    /// The SAT solver failed.
+    pub const SOLVER: u8 = 3;
+    /// A limit was reached before an answer.
+    pub const LIMIT: u8 = 4;
+    /// Interrupted by SIGINT.
+    pub const SIGINT: u8 = 130;
+    /// Interrupted by SIGTERM.
+    pub const SIGTERM: u8 = 143;
+}
+
+/// Everything that can stop a mapf-sat command.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A malformed or inconsistent input file.
+    #[error(transparent)]
+    Input(#[from] InputError),
+    /// Reading or writing a file failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file, or `<stdout>` / `<stdin>`.
+        path: String,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// Arguments that parse but do not fit together.
+    #[error("{0}")]
+    Usage(String),
+    /// The instance provably has no plan (e.g. a goal unreachable from its start).
+    #[error("no plan exists: {0}")]
+    Unsolvable(String),
+    /// A limit was reached before an answer.
+    #[error("limit reached: {0}")]
+    Limit(String),
+}
+
+impl Error {
+    /// Returns the exit code for this error (see the module table).
+    #[must_use]
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            Error::Input(_) | Error::Io { .. } | Error::Usage(_) => exit::ERROR,
+            Error::Unsolvable(_) => exit::NO,
+            Error::Limit(_) => exit::LIMIT,
+        }
+    }
+
+    /// Returns whether the error is a broken pipe on output, which callers treat as success.
+    #[must_use]
+    pub fn is_broken_pipe(&self) -> bool {
+        matches!(self, Error::Io { source, .. } if source.kind() == std::io::ErrorKind::BrokenPipe)
+    }
+
+    /// Wraps an I/O error on `path`.
+    pub fn io(path: impl Into<String>, source: std::io::Error) -> Error {
+        Error::Io { path: path.into(), source }
+    }
+}
+
+/// The crate's result type.
+pub type Result<T, E = Error> = std::result::Result<T, E>;

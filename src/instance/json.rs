@@ -1,0 +1,145 @@
+//! The JSON instance format, for arbitrary undirected graphs.
+//!
+//! ```json
+//! { "vertices": 4,
+//!   "edges": [[0, 1], [1, 2], [2, 3]],
+//!   "agents": [{ "start": 0, "goal": 3 }, { "start": 3, "goal": 1 }] }
+//! ```
+//!
+//! Vertices are `0..vertices`; edges are undirected, listed once or twice; self-loops
+//! are an error (waiting is always allowed). Unknown fields are an error, so a typo
+//! does not silently change the instance. Syntax errors carry line and column; semantic
+//! ones name the JSON path of the value (`agents[2].goal`).
+
+use super::{check_distinct, Agent, InputError, InputErrorKind, Instance, Origin};
+use crate::graph::Graph;
+use serde::Deserialize;
+use std::path::Path;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawInstance {
+    vertices: u32,
+    edges: Vec<(u64, u64)>,
+    agents: Vec<RawAgent>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawAgent {
+    start: u64,
+    goal: u64,
+}
+
+/// Reads a JSON instance file, keeping its first `agents` agents (all if `None`).
+///
+/// # Errors
+/// An [`InputError`] naming the file and the defect.
+pub fn load(path: &Path, agents: Option<usize>) -> Result<Instance, InputError> {
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| InputError::file(&name, InputErrorKind::Io(e)))?;
+    let mut instance = parse(&text, &name, agents)?;
+    instance.origin = Origin::Json { path: path.to_path_buf() };
+    Ok(instance)
+}
+
+/// Parses a JSON instance from text; `path` names it in errors.
+///
+/// # Errors
+/// An [`InputError`] naming `path` and the defect.
+pub fn parse(text: &str, path: &str, agents: Option<usize>) -> Result<Instance, InputError> {
+    let raw: RawInstance = serde_json::from_str(text).map_err(|e| InputError {
+        path: path.to_owned(),
+        line: Some(e.line()),
+        column: Some(e.column()),
+        kind: InputErrorKind::Json(strip_position(&e.to_string())),
+    })?;
+    let invalid =
+        |field: String, message: String| InputError::file(path, InputErrorKind::Invalid { field, message });
+    let n = raw.vertices;
+    if n == 0 || n > 1 << 28 {
+        return Err(invalid("vertices".into(), format!("expected between 1 and 2^28 vertices, found {n}")));
+    }
+    let vertex = |field: String, v: u64| -> Result<u32, InputError> {
+        if v < u64::from(n) {
+            Ok(v as u32)
+        } else {
+            Err(invalid(field, format!("vertex {v} out of range 0..{n}")))
+        }
+    };
+    let mut edges = Vec::with_capacity(raw.edges.len());
+    for (i, &(u, v)) in raw.edges.iter().enumerate() {
+        let (u, v) = (vertex(format!("edges[{i}][0]"), u)?, vertex(format!("edges[{i}][1]"), v)?);
+        if u == v {
+            return Err(invalid(
+                format!("edges[{i}]"),
+                format!("self-loop at vertex {u} (waiting needs no edge)"),
+            ));
+        }
+        edges.push((u, v));
+    }
+    let k = agents.unwrap_or(raw.agents.len());
+    if k > raw.agents.len() {
+        return Err(InputError::file(
+            path,
+            InputErrorKind::TooFewAgents { requested: k, available: raw.agents.len() },
+        ));
+    }
+    if k == 0 {
+        return Err(InputError::file(path, InputErrorKind::NoAgents));
+    }
+    let mut list = Vec::with_capacity(k);
+    for (i, a) in raw.agents[..k].iter().enumerate() {
+        list.push(Agent {
+            start: vertex(format!("agents[{i}].start"), a.start)?,
+            goal: vertex(format!("agents[{i}].goal"), a.goal)?,
+        });
+    }
+    let graph = Graph::explicit(n, &edges);
+    // JSON has no agent lines; name the agent by its index instead.
+    check_distinct(path, &graph, &list, |i| i).map_err(|e| match e.kind {
+        InputErrorKind::Duplicate { what, at, first_line } => invalid(
+            format!("agents[{}].{what}", e.line.unwrap_or(0)),
+            format!("vertex {at} is also the {what} of agents[{first_line}]"),
+        ),
+        _ => e,
+    })?;
+    Ok(Instance { graph, agents: list, origin: Origin::Memory })
+}
+
+/// serde_json appends " at line L column C"; the error already carries both.
+fn strip_position(msg: &str) -> String {
+    match msg.rfind(" at line ") {
+        Some(i) => msg[..i].to_owned(),
+        None => msg.to_owned(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_a_path_graph() {
+        let inst =
+            parse(r#"{"vertices":3,"edges":[[0,1],[2,1]],"agents":[{"start":0,"goal":2}]}"#, "g.json", None)
+                .unwrap();
+        assert_eq!(inst.graph.neighbors(1), &[0, 2]);
+        assert_eq!(inst.agents, vec![Agent { start: 0, goal: 2 }]);
+    }
+
+    #[test]
+    fn reports_syntax_position_and_semantic_path() {
+        let e = parse("{\"vertices\":3,\n\"edges\":[[0,1],]}", "g.json", None).unwrap_err();
+        assert_eq!(e.line, Some(2));
+        let e = parse(r#"{"vertices":3,"edges":[[0,5]],"agents":[]}"#, "g.json", None).unwrap_err();
+        assert_eq!(e.to_string(), "g.json: edges[0][1]: vertex 5 out of range 0..3");
+        let e = parse(
+            r#"{"vertices":3,"edges":[],"agents":[{"start":0,"goal":1},{"start":2,"goal":1}]}"#,
+            "g.json",
+            None,
+        )
+        .unwrap_err();
+        assert_eq!(e.to_string(), "g.json: agents[1].goal: vertex 1 is also the goal of agents[0]");
+    }
+}

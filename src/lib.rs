@@ -1,0 +1,22 @@
+//! # mapf-sat: multi-agent path finding as SAT
+//!
+//! An [`Instance`] (a [`Graph`] and its agents, read from MovingAI `.map`/`.scen` files
+//! or a JSON graph) gets BFS distances; for a makespan bound mu and a cost slack Delta
+//! each agent gets an MDD; the encoder turns the MDDs into the MDD-SAT formula
+//! F(mu, Delta'), written as DIMACS with exact counts and a header that maps variables
+//! back to (agent, vertex, time). A solver process (or the embedded solver) decides it,
+//! the decoder turns a model into a plan, and the validator checks plans with code that
+//! shares nothing with the encoder.
+#![deny(missing_docs)]
+#![deny(clippy::unwrap_used, clippy::expect_used)]
+
+pub mod error;
+pub mod graph;
+pub mod instance;
+pub mod plan;
+pub mod solver;
+pub mod validate;
+
+pub use error::{Error, Result};
+pub use graph::{Graph, Vertex};
+pub use instance::{Agent, InputError, Instance};

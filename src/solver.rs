@@ -1,0 +1,1 @@
+//! SAT solvers: external processes and the embedded default, behind one interface.

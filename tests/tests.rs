@@ -1,0 +1,12 @@
+//! Integration tests: one binary, one module per area.
+
+// util: fixtures, solvers on PATH, running the binaries.
+mod util;
+// reference: an exhaustive joint-state MAPF solver sharing no code with the library.
+mod reference;
+// encode: snapshots and semantic checks of the formulas.
+mod encode;
+// solver: presets against real solver processes.
+mod solver;
+// validate: mapf-validate on good, bad and peer-format plans.
+mod validate;
