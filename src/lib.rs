@@ -10,13 +10,18 @@
 #![deny(missing_docs)]
 #![deny(clippy::unwrap_used, clippy::expect_used)]
 
+pub mod cli;
+pub mod cnf;
 pub mod error;
 pub mod graph;
 pub mod instance;
+pub mod model;
 pub mod plan;
 pub mod solver;
 pub mod validate;
 
+pub use cnf::Cnf;
 pub use error::{Error, Result};
 pub use graph::{Graph, Vertex};
 pub use instance::{Agent, InputError, Instance};
+pub use model::Model;
