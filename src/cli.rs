@@ -1,11 +1,15 @@
 //! Command-line argument groups the binaries share (`#[command(flatten)]`), and the
 //! glue every binary's `main` uses: load the instance, report an error, pick an exit code.
 
+use crate::algorithm::{Algorithm, Eps};
+use crate::amo::Amo;
+use crate::cardinality::Cardinality;
 use crate::error::{exit, Error, Result};
 use crate::instance::{json, movingai, Instance};
 use crate::model::Model;
 use clap::Args;
-use std::path::PathBuf;
+use std::io::{self, BufWriter, Write};
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 /// Where the instance comes from: a MovingAI map + scen, or a JSON graph.
@@ -59,6 +63,89 @@ pub fn finish(program: &str, result: Result<u8>) -> ExitCode {
         Err(e) => {
             eprintln!("{program}: error: {e}");
             ExitCode::from(e.exit_code())
+        }
+    }
+}
+
+/// The choice of algorithm and encodings that shapes every formula.
+#[derive(Debug, Clone, Args)]
+pub struct FormulaArgs {
+    /// Algorithm: optimal (MDD-SAT), bounded (eMDD-SAT, needs --eps or takes 0.01),
+    /// unbounded (uMDD-SAT) or makespan (full-horizon MDDs, makespan-optimal).
+    #[arg(long, value_enum, value_name = "ALGORITHM")]
+    pub algorithm: Option<Algorithm>,
+    /// Suboptimality factor of the bounded algorithm (implies --algorithm bounded): the
+    /// plan costs at most (1 + EPS) times the optimum.
+    #[arg(long, value_name = "EPS")]
+    pub eps: Option<Eps>,
+    /// Shorthand for --algorithm unbounded.
+    #[arg(long, conflicts_with = "eps")]
+    pub unbounded: bool,
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub model: ModelArgs,
+    /// At-most-one encoding for one_position and vertex_conflict groups.
+    #[arg(long, value_enum, default_value_t = Amo::BySize)]
+    pub amo: Amo,
+    /// Cardinality encoding of the cost bound.
+    #[arg(long, value_enum, default_value_t = Cardinality::Seqcounter)]
+    pub cardinality: Cardinality,
+}
+
+impl FormulaArgs {
+    /// Returns the algorithm and eps these flags select.
+    ///
+    /// # Errors
+    /// [`Error::Usage`] when the flags contradict each other.
+    pub fn algorithm(&self) -> Result<(Algorithm, Eps)> {
+        match (self.algorithm, self.eps, self.unbounded) {
+            (None, None, false) => Ok((Algorithm::Optimal, Eps::ZERO)),
+            (None | Some(Algorithm::Bounded), Some(e), false) => Ok((Algorithm::Bounded, e)),
+            (Some(Algorithm::Bounded), None, false) => Ok((Algorithm::Bounded, Eps::default())),
+            (None | Some(Algorithm::Unbounded), None, true) => Ok((Algorithm::Unbounded, Eps::ZERO)),
+            (Some(a), None, false) => Ok((a, Eps::ZERO)),
+            (Some(a), Some(_), _) => {
+                Err(Error::Usage(format!("--eps applies to --algorithm bounded, not {}", a.name())))
+            }
+            (Some(a), None, true) => {
+                Err(Error::Usage(format!("--unbounded contradicts --algorithm {}", a.name())))
+            }
+            (None, Some(_), true) => Err(Error::Usage("--eps contradicts --unbounded".into())),
+        }
+    }
+}
+
+/// Writes output to `path` (stdout when `None` or `-`) through `write`.
+///
+/// A file is written to a temporary file beside it and renamed into place only when
+/// `write` succeeded, so an interrupted or failed run never leaves a truncated file
+/// that looks valid.
+///
+/// # Errors
+/// [`Error::Io`] naming the file (or `<stdout>`).
+pub fn write_output(path: Option<&Path>, write: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> Result<()> {
+    match path.filter(|p| p.as_os_str() != "-") {
+        None => {
+            let stdout = io::stdout();
+            let mut out = BufWriter::with_capacity(1 << 16, stdout.lock());
+            write(&mut out).and_then(|()| out.flush()).map_err(|e| Error::io("<stdout>", e))
+        }
+        Some(p) => {
+            let name = p.display().to_string();
+            let dir = match p.parent() {
+                Some(d) if !d.as_os_str().is_empty() => d,
+                _ => Path::new("."),
+            };
+            let mut tmp = tempfile::Builder::new()
+                .prefix(".mapf-sat-")
+                .tempfile_in(dir)
+                .map_err(|e| Error::io(name.clone(), e))?;
+            {
+                let mut out = BufWriter::with_capacity(1 << 16, tmp.as_file_mut());
+                write(&mut out).and_then(|()| out.flush()).map_err(|e| Error::io(name.clone(), e))?;
+            }
+            tmp.persist(p).map_err(|e| Error::io(name, e.error))?;
+            Ok(())
         }
     }
 }

@@ -98,7 +98,7 @@ impl Cnf {
     ///
     /// # Errors
     /// Any error of `out`.
-    pub fn write_dimacs<W: Write>(&self, comments: &[String], out: &mut W) -> io::Result<()> {
+    pub fn write_dimacs<W: Write + ?Sized>(&self, comments: &[String], out: &mut W) -> io::Result<()> {
         let mut buf = Vec::with_capacity(1 << 16);
         for c in comments {
             debug_assert!(!c.contains('\n'));

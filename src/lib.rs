@@ -10,11 +10,18 @@
 #![deny(missing_docs)]
 #![deny(clippy::unwrap_used, clippy::expect_used)]
 
+pub mod algorithm;
+pub mod amo;
+pub mod cardinality;
 pub mod cli;
 pub mod cnf;
+pub mod distances;
+pub mod encode;
 pub mod error;
 pub mod graph;
+pub mod header;
 pub mod instance;
+pub mod mdd;
 pub mod model;
 pub mod plan;
 pub mod solver;

@@ -1,1 +1,194 @@
-//! encode tests.
+//! encode: the formulas, pinned by snapshots and checked against known optima and the
+//! independent reference solver.
+
+use crate::util::{bin, fixture, kissat, require_solver, run, strict_dimacs};
+use mapf_sat::algorithm::{Algorithm, Eps};
+use mapf_sat::amo::Amo;
+use mapf_sat::cardinality::Cardinality;
+use mapf_sat::distances::Distances;
+use mapf_sat::encode::{self, Encoding, Family, Params};
+use mapf_sat::instance::{movingai, Instance};
+use mapf_sat::Model;
+
+/// Runs mapf-encode with `args` and returns its DIMACS, with argv[0] made stable.
+fn encode_cli(args: &[&str]) -> String {
+    let out = run(bin("mapf-encode").args(args), b"");
+    assert!(out.status.success(), "mapf-encode {args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).expect("utf-8");
+    let mut lines: Vec<String> = text.lines().map(str::to_owned).collect();
+    let cmd = lines.iter_mut().find(|l| l.starts_with("c command ")).expect("command line");
+    let rest = cmd.splitn(4, ' ').nth(3).unwrap_or("").to_owned();
+    *cmd = format!("c command mapf-encode {rest}");
+    let text = lines.join("\n") + "\n";
+    strict_dimacs(&text);
+    text
+}
+
+#[test]
+fn snapshots_grid_every_model_and_algorithm() {
+    for model in ["standard", "pebble"] {
+        for (alg, extra) in [
+            ("optimal", &[][..]),
+            ("bounded", &["--eps", "0.2"][..]),
+            ("unbounded", &["--unbounded"][..]),
+            ("makespan", &["--algorithm", "makespan"][..]),
+        ] {
+            let mut args = vec!["--scen", "fixtures/tiny/pocket.scen", "--delta", "2", "--model", model];
+            args.extend_from_slice(extra);
+            insta::assert_snapshot!(format!("pocket-{model}-{alg}"), encode_cli(&args));
+        }
+    }
+}
+
+#[test]
+fn snapshots_three_agents_on_a_ring() {
+    for model in ["standard", "pebble"] {
+        let args = ["--scen", "fixtures/tiny/ring.scen", "--delta", "1", "--model", model];
+        insta::assert_snapshot!(format!("ring-{model}-optimal"), encode_cli(&args));
+    }
+}
+
+#[test]
+fn snapshots_json_graph() {
+    for model in ["standard", "pebble"] {
+        let args = ["--graph", "fixtures/tiny/triangle.json", "--delta", "1", "--model", model];
+        insta::assert_snapshot!(format!("triangle-{model}-optimal"), encode_cli(&args));
+    }
+}
+
+/// Renders the clauses of one family with readable literals, e.g. `-at[a0,(1,0),t1] | cost[a0,t3]`.
+fn render_family(instance: &Instance, enc: &Encoding, family: Family) -> String {
+    let start: usize = enc.stats.iter().take_while(|s| s.family != family).map(|s| s.clauses).sum();
+    let count = enc.family(family).clauses;
+    let name = |l: i32| {
+        let n = enc.var_name(instance, l.abs());
+        if l < 0 {
+            format!("-{n}")
+        } else {
+            n
+        }
+    };
+    enc.cnf
+        .clauses()
+        .skip(start)
+        .take(count)
+        .map(|c| c.iter().map(|&l| name(l)).collect::<Vec<_>>().join(" | ") + "\n")
+        .collect()
+}
+
+fn params(model: Model, algorithm: Algorithm, mu: u32, delta: u32, delta_prime: Option<u64>) -> Params {
+    Params {
+        model,
+        algorithm,
+        mu,
+        delta,
+        delta_prime,
+        amo: Amo::BySize,
+        cardinality: Cardinality::Seqcounter,
+    }
+}
+
+#[test]
+fn snapshots_each_family_readable() {
+    let instance = movingai::load(None, &fixture("tiny/ring.scen"), None).expect("ring");
+    let dist = Distances::new(&instance).expect("distances");
+    for model in [Model::Standard, Model::Pebble] {
+        let p = params(model, Algorithm::Optimal, dist.mu0() + 1, 1, Some(1));
+        let enc = encode::encode(&instance, &dist, &p).expect("encode");
+        for family in Family::ALL {
+            if family == Family::At {
+                continue;
+            }
+            let text = render_family(&instance, &enc, family);
+            if text.is_empty() {
+                continue;
+            }
+            insta::assert_snapshot!(format!("family-{}-{}", family.name(), model.name()), text);
+        }
+    }
+}
+
+/// Known optima of public MovingAI instances (first K scen rows), from two peer solvers.
+const KNOWN_OPTIMA: &[(&str, usize, Model, u64)] = &[
+    ("empty-8-8-random-1", 8, Model::Standard, 45),
+    ("empty-8-8-random-1", 16, Model::Standard, 81),
+    ("empty-8-8-random-1", 24, Model::Standard, 123),
+    ("random-32-32-10-random-1", 10, Model::Standard, 232),
+    ("random-32-32-10-random-1", 20, Model::Standard, 474),
+    ("random-32-32-10-random-1", 30, Model::Standard, 720),
+    ("random-32-32-10-random-1", 40, Model::Standard, 940),
+    ("random-32-32-10-random-1", 50, Model::Standard, 1118),
+    ("empty-8-8-random-1", 8, Model::Pebble, 46),
+    ("empty-8-8-random-1", 16, Model::Pebble, 89),
+    ("random-32-32-10-random-1", 10, Model::Pebble, 233),
+    ("random-32-32-10-random-1", 20, Model::Pebble, 476),
+    ("random-32-32-10-random-1", 30, Model::Pebble, 722),
+];
+
+fn dimacs(enc: &Encoding) -> Vec<u8> {
+    let mut out = Vec::new();
+    enc.cnf.write_dimacs(&[], &mut out).expect("write");
+    out
+}
+
+#[test]
+fn known_optima_are_sat_at_delta_star_and_unsat_below() {
+    if !require_solver("kissat") {
+        return;
+    }
+    for &(name, k, model, optimum) in KNOWN_OPTIMA {
+        let instance = movingai::load(None, &fixture(&format!("{name}.scen")), Some(k)).expect("instance");
+        let dist = Distances::new(&instance).expect("distances");
+        let star = u32::try_from(optimum - dist.xi0()).expect("Delta*");
+        for (delta, sat) in [(star.checked_sub(1), false), (Some(star), true)] {
+            let Some(delta) = delta else { continue };
+            let p = params(model, Algorithm::Optimal, dist.mu0() + delta, delta, Some(u64::from(delta)));
+            let enc = encode::encode(&instance, &dist, &p).expect("encode");
+            let model_found = kissat(&dimacs(&enc));
+            assert_eq!(
+                model_found.is_some(),
+                sat,
+                "{name} K={k} {} Delta={delta} (Delta*={star})",
+                model.name()
+            );
+            if let Some(m) = model_found {
+                assert_eq!(enc.cnf.first_falsified(&m), None, "kissat's model violates a clause");
+            }
+        }
+    }
+}
+
+#[test]
+fn eps_bound_and_dropped_counter() {
+    let instance =
+        movingai::load(None, &fixture("random-32-32-10-random-1.scen"), Some(10)).expect("instance");
+    let dist = Distances::new(&instance).expect("distances");
+    let eps: Eps = "0.05".parse().expect("eps");
+    // Delta' = 1 + floor(0.05 * (232 + 1)) = 12 exceeds the 10 cost variables of Delta = 1: no counter.
+    let dp = Algorithm::Bounded.delta_prime(1, dist.xi0(), eps);
+    assert_eq!(dp, Some(12));
+    let enc =
+        encode::encode(&instance, &dist, &params(Model::Standard, Algorithm::Bounded, dist.mu0() + 1, 1, dp))
+            .expect("encode");
+    assert!(!enc.bounded);
+    assert_eq!(enc.family(Family::Cost).clauses, 0);
+    assert_eq!(enc.family(Family::Bound).clauses, 0);
+}
+
+#[test]
+fn output_file_is_complete_and_stats_go_to_stderr() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("f.cnf");
+    let out = run(
+        bin("mapf-encode")
+            .args(["--scen", "fixtures/tiny/pocket.scen", "--delta", "2", "--stats", "-o"])
+            .arg(&path),
+        b"",
+    );
+    assert!(out.status.success());
+    assert!(out.stdout.is_empty());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("successor") && stderr.contains("total"), "{stderr}");
+    strict_dimacs(&std::fs::read_to_string(&path).expect("read"));
+    assert_eq!(std::fs::read_dir(dir.path()).expect("dir").count(), 1, "a temp file was left behind");
+}

@@ -1,1 +1,1 @@
-//! reference tests.
+//! reference tests (being written).

@@ -1,1 +1,124 @@
-//! util tests.
+//! Shared test helpers: fixture paths, the binaries, and real SAT solvers on PATH.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+/// Returns the path of a file under fixtures/.
+pub fn fixture(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures").join(rel)
+}
+
+/// Returns a command for one of the crate's binaries, run from the crate root (so
+/// relative fixture paths in headers and messages are stable).
+pub fn bin(name: &str) -> Command {
+    let path = match name {
+        "mapf-encode" => env!("CARGO_BIN_EXE_mapf-encode"),
+        other => panic!("unknown binary {other}"),
+    };
+    let mut cmd = Command::new(path);
+    cmd.current_dir(env!("CARGO_MANIFEST_DIR"));
+    cmd
+}
+
+/// Runs `cmd` with `stdin` and returns its output.
+pub fn run(cmd: &mut Command, stdin: &[u8]) -> Output {
+    use std::io::Write;
+    let mut child =
+        cmd.stdin(Stdio::piped()).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().expect("spawn");
+    let mut input = child.stdin.take().expect("stdin");
+    let data = stdin.to_vec();
+    let writer = std::thread::spawn(move || {
+        let _ = input.write_all(&data);
+    });
+    let out = child.wait_with_output().expect("wait");
+    writer.join().expect("stdin writer");
+    out
+}
+
+/// Returns whether `solver` is on PATH. Under CI=true a missing solver fails the test
+/// (CI installs every solver); elsewhere the caller may skip, and a note is printed.
+pub fn require_solver(solver: &str) -> bool {
+    let found = Command::new("sh")
+        .arg("-c")
+        .arg(format!("command -v {solver}"))
+        .stdout(Stdio::null())
+        .status()
+        .map(|s| s.success())
+        .unwrap_or(false);
+    if !found {
+        assert!(
+            std::env::var("CI").as_deref() != Ok("true"),
+            "solver {solver} is not installed; run scripts/install-solvers.sh"
+        );
+        eprintln!("note: {solver} not installed, test skipped (run scripts/install-solvers.sh)");
+    }
+    found
+}
+
+/// Solves DIMACS text with kissat; returns Some(model) (index = variable) or None for UNSAT.
+pub fn kissat(dimacs: &[u8]) -> Option<Vec<bool>> {
+    let out = run(Command::new("kissat").arg("-q"), dimacs);
+    let text = String::from_utf8_lossy(&out.stdout);
+    match out.status.code() {
+        Some(20) => {
+            assert!(text.lines().any(|l| l == "s UNSATISFIABLE"), "kissat exit 20 without s-line: {text}");
+            None
+        }
+        Some(10) => {
+            assert!(text.lines().any(|l| l == "s SATISFIABLE"), "kissat exit 10 without s-line: {text}");
+            let mut model = vec![false];
+            for lit in text.lines().filter_map(|l| l.strip_prefix("v ")).flat_map(str::split_whitespace) {
+                let lit: i64 = lit.parse().expect("v-line literal");
+                if lit != 0 {
+                    let v = lit.unsigned_abs() as usize;
+                    if model.len() <= v {
+                        model.resize(v + 1, false);
+                    }
+                    model[v] = lit > 0;
+                }
+            }
+            Some(model)
+        }
+        other => panic!("kissat failed ({other:?}): {text}\n{}", String::from_utf8_lossy(&out.stderr)),
+    }
+}
+
+/// Checks DIMACS text is competition-clean and returns its clauses: comments only
+/// before an exact p-line, one clause per line ended by 0, every variable 1..=V used,
+/// no repeated variable in a clause.
+pub fn strict_dimacs(text: &str) -> Vec<Vec<i32>> {
+    let mut lines = text.lines();
+    let mut p = None;
+    for line in lines.by_ref() {
+        if line.starts_with("p ") {
+            p = Some(line);
+            break;
+        }
+        assert!(line == "c" || line.starts_with("c "), "non-comment before p-line: {line:?}");
+    }
+    let p = p.expect("p-line");
+    let f: Vec<&str> = p.split(' ').collect();
+    assert_eq!(f.len(), 4, "p-line {p:?}");
+    assert_eq!(f[1], "cnf");
+    let vars: usize = f[2].parse().expect("V");
+    let count: usize = f[3].parse().expect("C");
+    let mut used = vec![false; vars + 1];
+    let mut clauses = Vec::new();
+    for line in lines {
+        assert!(!line.starts_with('c'), "comment after p-line: {line:?}");
+        let lits: Vec<i32> = line.split(' ').map(|x| x.parse().expect("literal")).collect();
+        assert_eq!(lits.last(), Some(&0), "clause not ended by 0: {line:?}");
+        let body = &lits[..lits.len() - 1];
+        assert!(!body.is_empty(), "empty clause");
+        for (i, l) in body.iter().enumerate() {
+            assert!(*l != 0 && l.unsigned_abs() as usize <= vars, "literal {l} out of range");
+            assert!(body[..i].iter().all(|m| m.abs() != l.abs()), "repeated variable in {line:?}");
+            used[l.unsigned_abs() as usize] = true;
+        }
+        clauses.push(body.to_vec());
+    }
+    assert_eq!(clauses.len(), count, "p-line clause count");
+    assert!(used[1..].iter().all(|&u| u), "some variable in 1..={vars} is unused");
+    clauses
+}

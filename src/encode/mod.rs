@@ -1,0 +1,317 @@
+//! The MDD-SAT formula F(mu, Delta'): variables for MDD nodes and the clause families
+//! over them, built family by family with counts per family.
+//!
+//! Families (one file each; the same word is the `--stats` key, the DIMACS `c family`
+//! line and the heading in docs/encoding.md): `at` (node variables), `endpoints`,
+//! `successor`, `one_position`, `vertex_conflict`, `swap_conflict` (standard model),
+//! `following` (pebble model), `cost` and `bound` (sum-of-costs algorithms with a
+//! cardinality bound). See Surynek, Felner, Stern, Boyarski, IJCAI 2017, section 3.
+
+mod bound;
+mod cost;
+mod endpoints;
+mod following;
+mod one_position;
+mod successor;
+mod swap_conflict;
+mod vertex_conflict;
+
+use crate::algorithm::Algorithm;
+use crate::amo::Amo;
+use crate::cardinality::Cardinality;
+use crate::cnf::Cnf;
+use crate::distances::Distances;
+use crate::error::{Error, Result};
+use crate::graph::{Graph, Vertex};
+use crate::instance::Instance;
+use crate::mdd::Mdd;
+use crate::model::Model;
+
+/// Everything that determines the formula besides the instance.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Params {
+    /// Conflict model.
+    pub model: Model,
+    /// The algorithm whose iteration this is (decides windows and the bound).
+    pub algorithm: Algorithm,
+    /// Makespan bound mu: the last time step.
+    pub mu: u32,
+    /// Delta: slack over xi0(a) that cuts each agent's MDD.
+    pub delta: u32,
+    /// Delta': the bound on the total extra cost, `None` for no cardinality constraint.
+    pub delta_prime: Option<u64>,
+    /// At-most-one encoding.
+    pub amo: Amo,
+    /// Cardinality encoding.
+    pub cardinality: Cardinality,
+}
+
+/// A clause family (or the node variables, `At`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Family {
+    /// One variable per MDD node: agent a at vertex v at time t.
+    At,
+    /// Start and goal units.
+    Endpoints,
+    /// A node implies one of its successors.
+    Successor,
+    /// At most one position per agent and layer.
+    OnePosition,
+    /// At most one agent per vertex and time.
+    VertexConflict,
+    /// No two agents traverse one edge in opposite directions at once.
+    SwapConflict,
+    /// No agent enters a vertex that was occupied at the previous step.
+    Following,
+    /// Cost variables: agent off its goal at or after an extra layer.
+    Cost,
+    /// The cardinality bound over the cost variables.
+    Bound,
+}
+
+impl Family {
+    /// All families in the order they are encoded.
+    pub const ALL: [Family; 9] = [
+        Family::At,
+        Family::Endpoints,
+        Family::Successor,
+        Family::OnePosition,
+        Family::VertexConflict,
+        Family::SwapConflict,
+        Family::Following,
+        Family::Cost,
+        Family::Bound,
+    ];
+
+    /// Returns the family's one word.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Family::At => "at",
+            Family::Endpoints => "endpoints",
+            Family::Successor => "successor",
+            Family::OnePosition => "one_position",
+            Family::VertexConflict => "vertex_conflict",
+            Family::SwapConflict => "swap_conflict",
+            Family::Following => "following",
+            Family::Cost => "cost",
+            Family::Bound => "bound",
+        }
+    }
+}
+
+/// Variables and clauses one family added.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FamilyStats {
+    /// The family.
+    pub family: Family,
+    /// First variable it allocated (meaningful when `vars > 0`).
+    pub first_var: u32,
+    /// Variables it allocated.
+    pub vars: u32,
+    /// Clauses it added.
+    pub clauses: usize,
+}
+
+/// The formula of one iteration, with what is needed to read a model back.
+#[derive(Debug, Clone)]
+pub struct Encoding {
+    /// The formula.
+    pub cnf: Cnf,
+    /// Each agent's MDD.
+    pub mdds: Vec<Mdd>,
+    /// `first_var[a][t]`: the variable of node 0 of agent a's layer t; node j is `+ j`.
+    pub first_var: Vec<Vec<i32>>,
+    /// The parameters it was built with.
+    pub params: Params,
+    /// Whether the cardinality constraint was written (it is dropped when it cannot bind).
+    pub bounded: bool,
+    /// Cost variables as (agent, time, variable).
+    pub cost_vars: Vec<(usize, u32, i32)>,
+    /// Per-family counts, in [`Family::ALL`] order, families that add nothing included.
+    pub stats: Vec<FamilyStats>,
+}
+
+/// Shared view of the MDDs and their variables for the family encoders.
+pub(crate) struct Nodes<'a> {
+    pub graph: &'a Graph,
+    pub mdds: &'a [Mdd],
+    pub first_var: &'a [Vec<i32>],
+    pub mu: usize,
+}
+
+impl Nodes<'_> {
+    /// Returns the variable of node `j` of agent `a`'s layer `t`.
+    pub fn var(&self, a: usize, t: usize, j: usize) -> i32 {
+        self.first_var[a][t] + j as i32
+    }
+
+    /// Returns the variable of agent `a` at `v` at `t`, if that node exists.
+    pub fn lookup(&self, a: usize, t: usize, v: Vertex) -> Option<i32> {
+        self.mdds[a].index(t, v).map(|j| self.var(a, t, j))
+    }
+
+    /// Returns (vertex, agent, variable) of every node of layer `t`, sorted by vertex
+    /// then agent.
+    pub fn layer_nodes(&self, t: usize, out: &mut Vec<(Vertex, usize, i32)>) {
+        out.clear();
+        for (a, mdd) in self.mdds.iter().enumerate() {
+            for (j, &v) in mdd.layer(t).iter().enumerate() {
+                out.push((v, a, self.var(a, t, j)));
+            }
+        }
+        out.sort_unstable();
+    }
+}
+
+/// Returns each agent's MDD for `params`.
+///
+/// # Errors
+/// [`Error::Usage`] when mu is below some agent's distance (no plan fits the horizon).
+pub fn build_mdds(instance: &Instance, dist: &Distances, params: &Params) -> Result<Vec<Mdd>> {
+    let mut mdds = Vec::with_capacity(instance.agents.len());
+    for (a, agent) in instance.agents.iter().enumerate() {
+        let window = if params.algorithm.full_windows() { params.mu } else { dist.xi0_of(a) + params.delta };
+        let mdd = Mdd::build(dist.from_start(a), dist.to_goal(a), agent.goal, window, params.mu);
+        if mdd.is_empty() {
+            return Err(Error::Usage(format!(
+                "makespan {} is below agent {a}'s distance {} (mu0 = {}): no plan fits",
+                params.mu,
+                dist.xi0_of(a),
+                dist.mu0()
+            )));
+        }
+        mdds.push(mdd);
+    }
+    Ok(mdds)
+}
+
+/// Returns F(mu, Delta') for `instance` under `params`.
+///
+/// # Guarantees
+/// Satisfiable iff a plan exists with makespan <= mu in which every agent stays within
+/// its window and (when `delta_prime` is set) the sum of costs is <= xi0 + Delta'.
+/// Every variable `1..=cnf.num_vars()` occurs; no clause repeats a variable.
+///
+/// # Errors
+/// As [`build_mdds`].
+pub fn encode(instance: &Instance, dist: &Distances, params: &Params) -> Result<Encoding> {
+    let mdds = build_mdds(instance, dist, params)?;
+    Ok(encode_mdds(instance, dist, params, mdds))
+}
+
+/// Returns the formula over given MDDs (see [`encode`]).
+#[must_use]
+pub fn encode_mdds(instance: &Instance, dist: &Distances, params: &Params, mdds: Vec<Mdd>) -> Encoding {
+    let mut cnf = Cnf::new();
+    let mut stats = Vec::with_capacity(Family::ALL.len());
+    let mut record = |family: Family, cnf: &Cnf, before: (u32, usize)| {
+        stats.push(FamilyStats {
+            family,
+            first_var: before.0 + 1,
+            vars: cnf.num_vars() - before.0,
+            clauses: cnf.num_clauses() - before.1,
+        });
+    };
+    let mark = |cnf: &Cnf| (cnf.num_vars(), cnf.num_clauses());
+
+    let before = mark(&cnf);
+    let first_var: Vec<Vec<i32>> = mdds
+        .iter()
+        .map(|mdd| (0..mdd.num_layers()).map(|t| cnf.fresh_block(mdd.layer(t).len() as u32)).collect())
+        .collect();
+    record(Family::At, &cnf, before);
+
+    let nodes = Nodes { graph: &instance.graph, mdds: &mdds, first_var: &first_var, mu: params.mu as usize };
+    let before = mark(&cnf);
+    endpoints::encode(&nodes, instance, &mut cnf);
+    record(Family::Endpoints, &cnf, before);
+    let before = mark(&cnf);
+    successor::encode(&nodes, &mut cnf);
+    record(Family::Successor, &cnf, before);
+    let before = mark(&cnf);
+    one_position::encode(&nodes, params.amo, &mut cnf);
+    record(Family::OnePosition, &cnf, before);
+    let before = mark(&cnf);
+    vertex_conflict::encode(&nodes, params.amo, &mut cnf);
+    record(Family::VertexConflict, &cnf, before);
+    let before = mark(&cnf);
+    if params.model == Model::Standard {
+        swap_conflict::encode(&nodes, &mut cnf);
+    }
+    record(Family::SwapConflict, &cnf, before);
+    let before = mark(&cnf);
+    if params.model == Model::Pebble {
+        following::encode(&nodes, &mut cnf);
+    }
+    record(Family::Following, &cnf, before);
+
+    // The cost variables exist only to be counted; when the bound cannot bind, neither is written.
+    let planned = cost::count(&nodes, dist);
+    let bounded = params.delta_prime.is_some_and(|k| k < planned as u64);
+    let before = mark(&cnf);
+    let cost_vars = if bounded { cost::encode(&nodes, dist, &mut cnf) } else { Vec::new() };
+    record(Family::Cost, &cnf, before);
+    let before = mark(&cnf);
+    if let (true, Some(k)) = (bounded, params.delta_prime) {
+        bound::encode(&cost_vars, k, params.cardinality, &mut cnf);
+    }
+    record(Family::Bound, &cnf, before);
+
+    Encoding { cnf, mdds, first_var, params: *params, bounded, cost_vars, stats }
+}
+
+impl Encoding {
+    /// Returns the (agent, vertex, time) of an `at` variable, `None` for other variables.
+    #[must_use]
+    pub fn node_of(&self, var: i32) -> Option<(usize, Vertex, usize)> {
+        // Agents' blocks are consecutive: find the last agent whose first variable is <= var.
+        let a = self.first_var.partition_point(|layers| layers.first().is_some_and(|&f| f <= var));
+        let a = a.checked_sub(1)?;
+        let layers = &self.first_var[a];
+        let t = layers.partition_point(|&f| f <= var).checked_sub(1)?;
+        let j = (var - layers[t]) as usize;
+        let v = *self.mdds[a].layer(t).get(j)?;
+        Some((a, v, t))
+    }
+
+    /// Returns a readable name of `var`: `at[a0,(2,1),t3]`, `cost[a1,t4]`, or
+    /// `family#k` for the k-th auxiliary variable of a family.
+    #[must_use]
+    pub fn var_name(&self, instance: &Instance, var: i32) -> String {
+        if let Some((a, v, t)) = self.node_of(var) {
+            return format!("at[a{a},{},t{t}]", instance.vertex_name(v));
+        }
+        if let Some(&(a, t, _)) = self.cost_vars.iter().find(|c| c.2 == var) {
+            return format!("cost[a{a},t{t}]");
+        }
+        for s in &self.stats {
+            if s.vars > 0 && (s.first_var..s.first_var + s.vars).contains(&(var as u32)) {
+                return format!("{}#{}", s.family.name(), var as u32 - s.first_var);
+            }
+        }
+        format!("x{var}")
+    }
+
+    /// Returns the counts of `family`.
+    #[must_use]
+    pub fn family(&self, family: Family) -> FamilyStats {
+        self.stats.iter().copied().find(|s| s.family == family).unwrap_or(FamilyStats {
+            family,
+            first_var: 0,
+            vars: 0,
+            clauses: 0,
+        })
+    }
+}
+
+/// Returns a table of variables and clauses per family, with a total line.
+#[must_use]
+pub fn stats_table(enc: &Encoding) -> String {
+    let mut out = format!("{:<16} {:>12} {:>12}\n", "family", "vars", "clauses");
+    for s in &enc.stats {
+        out.push_str(&format!("{:<16} {:>12} {:>12}\n", s.family.name(), s.vars, s.clauses));
+    }
+    out.push_str(&format!("{:<16} {:>12} {:>12}\n", "total", enc.cnf.num_vars(), enc.cnf.num_clauses()));
+    out
+}

@@ -1,0 +1,104 @@
+//! The comment lines at the top of every formula mapf-sat writes: who wrote it, for
+//! which instance and parameters, the size of each clause family, and the variable map
+//! back to (agent, vertex, time) that lets `mapf-decode` work from the CNF alone.
+//!
+//! Line by line (each behind `c `, all before the p-line):
+//! ```text
+//! mapf-sat 0.1.0 mapf-encode
+//! command mapf-encode --scen s.scen --agents 3 --delta 1
+//! instance fingerprint 9f0c2d3e4a5b6c7d vertices 64 edges 112 agents 3
+//! instance map PATH | instance scen PATH | instance graph PATH
+//! param NAME VALUE            (model, algorithm, mu, delta, delta_prime, xi0, mu0, cardinality, amo)
+//! family NAME vars V clauses C
+//! agent A start V goal V xi0 D window L
+//! layer A T FIRST_VAR V1 V2 ...  (node j of agent A at time T is FIRST_VAR + j, at vertex Vj)
+//! ```
+//! Vertices are graph vertex ids; on grids the instance maps them to cells.
+
+use crate::distances::Distances;
+use crate::encode::Encoding;
+use crate::instance::{Instance, Origin};
+
+/// The generator line's first words.
+pub const GENERATOR: &str = concat!("mapf-sat ", env!("CARGO_PKG_VERSION"));
+
+/// Returns the header comment lines (without the `c ` prefix) of `enc`.
+///
+/// `program` names the binary and `args` its full command line.
+#[must_use]
+pub fn comments(
+    program: &str,
+    args: &[String],
+    instance: &Instance,
+    dist: &Distances,
+    enc: &Encoding,
+) -> Vec<String> {
+    let p = &enc.params;
+    let mut out = Vec::with_capacity(16 + enc.mdds.len() * (p.mu as usize + 2));
+    out.push(format!("{GENERATOR} {program}"));
+    out.push(format!("command {}", args.iter().map(|a| shell_quote(a)).collect::<Vec<_>>().join(" ")));
+    out.push(format!(
+        "instance fingerprint {} vertices {} edges {} agents {}",
+        instance.fingerprint(),
+        instance.graph.num_vertices(),
+        instance.graph.num_edges(),
+        instance.agents.len()
+    ));
+    match &instance.origin {
+        Origin::MovingAi { map, scen } => {
+            out.push(format!("instance map {}", map.display()));
+            out.push(format!("instance scen {}", scen.display()));
+        }
+        Origin::Json { path } => out.push(format!("instance graph {}", path.display())),
+        Origin::Memory => {}
+    }
+    let dp = p.delta_prime.map_or("none".to_owned(), |k| k.to_string());
+    let card = if enc.bounded { p.cardinality.name() } else { "none" };
+    for (name, value) in [
+        ("model", p.model.name().to_owned()),
+        ("algorithm", p.algorithm.name().to_owned()),
+        ("mu", p.mu.to_string()),
+        ("delta", p.delta.to_string()),
+        ("delta_prime", dp),
+        ("xi0", dist.xi0().to_string()),
+        ("mu0", dist.mu0().to_string()),
+        ("cardinality", card.to_owned()),
+        ("amo", p.amo.name().to_owned()),
+    ] {
+        out.push(format!("param {name} {value}"));
+    }
+    for s in &enc.stats {
+        out.push(format!("family {} vars {} clauses {}", s.family.name(), s.vars, s.clauses));
+    }
+    for (a, (agent, mdd)) in instance.agents.iter().zip(&enc.mdds).enumerate() {
+        out.push(format!(
+            "agent {a} start {} goal {} xi0 {} window {}",
+            agent.start,
+            agent.goal,
+            dist.xi0_of(a),
+            mdd.window()
+        ));
+    }
+    let mut line = String::new();
+    for (a, mdd) in enc.mdds.iter().enumerate() {
+        for t in 0..mdd.num_layers() {
+            line.clear();
+            line.push_str(&format!("layer {a} {t} {}", enc.first_var[a][t]));
+            for v in mdd.layer(t) {
+                line.push(' ');
+                line.push_str(itoa::Buffer::new().format(*v));
+            }
+            out.push(line.clone());
+        }
+    }
+    out
+}
+
+/// Quotes an argument for a POSIX shell when it needs it.
+fn shell_quote(arg: &str) -> String {
+    if !arg.is_empty() && arg.bytes().all(|b| b.is_ascii_alphanumeric() || b"-_./=:,+@%".contains(&b)) {
+        arg.to_owned()
+    } else {
+        format!("'{}'", arg.replace('\'', r"'\''"))
+    }
+}

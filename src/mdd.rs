@@ -1,0 +1,134 @@
+//! One agent's multi-valued decision diagram (MDD): the time-expanded graph of the
+//! places it can be at each time step and still finish within its window.
+//!
+//! For horizon mu and window L (L = xi0(a) + Delta for the sum-of-costs algorithms,
+//! L = mu for makespan), node (v, t) exists iff d(s, v) <= t and t + d(v, g) <= L;
+//! layers past L hold only the goal, since agents stay at their goals. Every node then
+//! has a successor and (for t > 0) a predecessor, so no further pruning is needed.
+//! The MDD owns no SAT variables; `encode` numbers its nodes.
+
+use crate::graph::{Graph, Vertex};
+
+/// The MDD of one agent: sorted vertex lists for layers `0..=mu`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Mdd {
+    goal: Vertex,
+    window: u32,
+    layers: Vec<Vec<Vertex>>,
+}
+
+impl Mdd {
+    /// Returns the MDD for horizon `mu` and window `window` (clamped to `mu`), given the
+    /// agent's distances from its start and to its goal.
+    ///
+    /// The MDD is empty (no layers) when `window` is below the agent's distance, i.e.
+    /// no path fits.
+    #[must_use]
+    pub fn build(from_start: &[u32], to_goal: &[u32], goal: Vertex, window: u32, mu: u32) -> Mdd {
+        let window = window.min(mu);
+        if from_start[goal as usize] > window {
+            return Mdd { goal, window, layers: Vec::new() };
+        }
+        // Vertices on some start-goal walk of length <= window, in id order.
+        let band: Vec<Vertex> = (0..from_start.len() as Vertex)
+            .filter(|&v| {
+                let (ds, dg) = (from_start[v as usize], to_goal[v as usize]);
+                ds != u32::MAX && dg != u32::MAX && u64::from(ds) + u64::from(dg) <= u64::from(window)
+            })
+            .collect();
+        let mut layers = Vec::with_capacity(mu as usize + 1);
+        for t in 0..=mu {
+            if t >= window {
+                layers.push(vec![goal]);
+            } else {
+                layers.push(
+                    band.iter()
+                        .copied()
+                        .filter(|&v| from_start[v as usize] <= t && t + to_goal[v as usize] <= window)
+                        .collect(),
+                );
+            }
+        }
+        Mdd { goal, window, layers }
+    }
+
+    /// Returns whether no path fits the window (the formula is then unsatisfiable).
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.layers.is_empty()
+    }
+
+    /// Returns the goal vertex.
+    #[must_use]
+    pub fn goal(&self) -> Vertex {
+        self.goal
+    }
+
+    /// Returns the window L: from layer L on, the agent is at its goal.
+    #[must_use]
+    pub fn window(&self) -> u32 {
+        self.window
+    }
+
+    /// Returns the number of layers (mu + 1, or 0 for an empty MDD).
+    #[must_use]
+    pub fn num_layers(&self) -> usize {
+        self.layers.len()
+    }
+
+    /// Returns layer `t`'s vertices, sorted.
+    #[must_use]
+    pub fn layer(&self, t: usize) -> &[Vertex] {
+        &self.layers[t]
+    }
+
+    /// Returns the index of `v` in layer `t`, if the node exists.
+    #[must_use]
+    pub fn index(&self, t: usize, v: Vertex) -> Option<usize> {
+        self.layers.get(t)?.binary_search(&v).ok()
+    }
+
+    /// Returns the number of nodes in all layers.
+    #[must_use]
+    pub fn num_nodes(&self) -> usize {
+        self.layers.iter().map(Vec::len).sum()
+    }
+
+    /// Calls `f(j)` for the index `j` in layer `t + 1` of each successor of node
+    /// (`v`, `t`): waiting at `v` first, then the neighbours in id order.
+    pub fn for_each_successor(&self, graph: &Graph, t: usize, v: Vertex, mut f: impl FnMut(usize, Vertex)) {
+        let Some(next) = self.layers.get(t + 1) else { return };
+        for u in std::iter::once(v).chain(graph.neighbors(v).iter().copied()) {
+            if let Ok(j) = next.binary_search(&u) {
+                f(j, u);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::distances::bfs;
+
+    #[test]
+    fn path_graph_layers_follow_the_window() {
+        // 0 - 1 - 2 - 3, start 0, goal 2, window 3 (one step of slack), mu 4.
+        let g = Graph::explicit(4, &[(0, 1), (1, 2), (2, 3)]);
+        let mdd = Mdd::build(&bfs(&g, 0), &bfs(&g, 2), 2, 3, 4);
+        assert_eq!(mdd.layer(0), &[0]);
+        assert_eq!(mdd.layer(1), &[0, 1]);
+        assert_eq!(mdd.layer(2), &[1, 2]);
+        assert_eq!(mdd.layer(3), &[2]);
+        assert_eq!(mdd.layer(4), &[2]);
+        let mut succ = Vec::new();
+        mdd.for_each_successor(&g, 1, 1, |j, u| succ.push((j, u)));
+        assert_eq!(succ, vec![(0, 1), (1, 2)]);
+    }
+
+    #[test]
+    fn too_small_window_gives_an_empty_mdd() {
+        let g = Graph::explicit(3, &[(0, 1), (1, 2)]);
+        assert!(Mdd::build(&bfs(&g, 0), &bfs(&g, 2), 2, 1, 5).is_empty());
+    }
+}
