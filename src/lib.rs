@@ -15,6 +15,7 @@ pub mod amo;
 pub mod cardinality;
 pub mod cli;
 pub mod cnf;
+pub mod decode;
 pub mod distances;
 pub mod encode;
 pub mod error;

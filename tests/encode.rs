@@ -192,3 +192,111 @@ fn output_file_is_complete_and_stats_go_to_stderr() {
     strict_dimacs(&std::fs::read_to_string(&path).expect("read"));
     assert_eq!(std::fs::read_dir(dir.path()).expect("dir").count(), 1, "a temp file was left behind");
 }
+
+/// Loads a reference instance into the library through its text formats (grids as
+/// MovingAI files, other graphs as JSON), so the parsers are part of what is checked.
+fn load_tiny(t: &crate::reference::Tiny) -> Instance {
+    match crate::reference::to_movingai(t) {
+        Some((map, scen)) => movingai::from_text(&map, "tiny.map", &scen, "tiny.scen", None).expect("grid"),
+        None => {
+            mapf_sat::instance::json::parse(&crate::reference::to_json(t), "tiny.json", None).expect("json")
+        }
+    }
+}
+
+fn lib_model(m: crate::reference::Model) -> Model {
+    match m {
+        crate::reference::Model::Standard => Model::Standard,
+        crate::reference::Model::Pebble => Model::Pebble,
+    }
+}
+
+/// Solves F for `p`; returns the decoded plan when SAT.
+fn solve(instance: &Instance, dist: &Distances, p: &Params) -> Option<Vec<Vec<usize>>> {
+    let enc = encode::encode(instance, dist, p).expect("encode");
+    let model = kissat(&dimacs(&enc))?;
+    assert_eq!(enc.cnf.first_falsified(&model), None, "model violates a clause");
+    let paths = mapf_sat::decode::paths(&mapf_sat::decode::VarMap::of(&enc), &instance.graph, &model)
+        .expect("decode");
+    Some(paths.into_iter().map(|p| p.into_iter().map(|v| v as usize).collect()).collect())
+}
+
+/// Pads paths to a common horizon (agents wait at their goals), as the reference's checker expects.
+fn padded(mut plan: Vec<Vec<usize>>) -> Vec<Vec<usize>> {
+    let horizon = plan.iter().map(Vec::len).max().unwrap_or(1);
+    for path in &mut plan {
+        let last = *path.last().expect("non-empty path");
+        path.resize(horizon, last);
+    }
+    plan
+}
+
+#[test]
+fn random_tiny_instances_match_the_reference() {
+    use crate::reference as r;
+    if !require_solver("kissat") {
+        return;
+    }
+    let mut checked = 0;
+    for t in r::random_instances(2017, 220) {
+        let instance = load_tiny(&t);
+        for m in r::MODELS {
+            let model = lib_model(m);
+            let Ok(dist) = Distances::new(&instance) else {
+                assert_eq!(r::optimal_soc(&t, m), None, "library says unreachable, reference solves it");
+                continue;
+            };
+            let (xi0, mu0) = (dist.xi0(), dist.mu0());
+            let Some(opt) = r::optimal_soc(&t, m) else {
+                // Unsolvable although every goal is reachable: no Delta may be SAT.
+                for delta in 0..3 {
+                    let p = params(model, Algorithm::Optimal, mu0 + delta, delta, Some(u64::from(delta)));
+                    assert!(solve(&instance, &dist, &p).is_none(), "{t:?} {m:?}: SAT but unsolvable");
+                }
+                continue;
+            };
+            checked += 1;
+            let star = u32::try_from(opt - xi0).expect("Delta*");
+            // optimal: SAT at Delta*, UNSAT at Delta* - 1, and the plan costs the optimum.
+            let p = params(model, Algorithm::Optimal, mu0 + star, star, Some(u64::from(star)));
+            let plan =
+                padded(solve(&instance, &dist, &p).unwrap_or_else(|| panic!("{t:?} {m:?}: UNSAT at Delta*")));
+            r::check_plan(&t, m, &plan).unwrap_or_else(|e| panic!("{t:?} {m:?}: invalid plan: {e}"));
+            assert_eq!(r::plan_soc(&plan), opt, "{t:?} {m:?}");
+            if star > 0 {
+                let d = star - 1;
+                let p = params(model, Algorithm::Optimal, mu0 + d, d, Some(u64::from(d)));
+                assert!(solve(&instance, &dist, &p).is_none(), "{t:?} {m:?}: SAT below Delta*");
+            }
+            // unbounded: the first SAT Delta is at most Delta*, its plan valid.
+            let first = (0..=star)
+                .find_map(|d| solve(&instance, &dist, &params(model, Algorithm::Unbounded, mu0 + d, d, None)))
+                .unwrap_or_else(|| panic!("{t:?} {m:?}: unbounded UNSAT up to Delta*"));
+            r::check_plan(&t, m, &padded(first))
+                .unwrap_or_else(|e| panic!("{t:?} {m:?}: unbounded plan: {e}"));
+            // bounded, eps = 0.5: the first SAT plan costs at most 1.5 * optimum.
+            let eps: Eps = "0.5".parse().expect("eps");
+            let plan = (0..=star)
+                .find_map(|d| {
+                    let dp = Algorithm::Bounded.delta_prime(d, xi0, eps);
+                    solve(&instance, &dist, &params(model, Algorithm::Bounded, mu0 + d, d, dp))
+                })
+                .map(padded)
+                .unwrap_or_else(|| panic!("{t:?} {m:?}: bounded UNSAT up to Delta*"));
+            r::check_plan(&t, m, &plan).unwrap_or_else(|e| panic!("{t:?} {m:?}: bounded plan: {e}"));
+            assert!(eps.within(r::plan_soc(&plan), opt), "{t:?} {m:?}: bounded plan too costly");
+            // makespan: SAT at the optimal makespan, UNSAT one below.
+            let mk = u32::try_from(r::optimal_makespan(&t, m).expect("solvable")).expect("makespan");
+            let p = params(model, Algorithm::Makespan, mk, mk - mu0, None);
+            let plan =
+                padded(solve(&instance, &dist, &p).unwrap_or_else(|| panic!("{t:?} {m:?}: makespan UNSAT")));
+            r::check_plan(&t, m, &plan).unwrap_or_else(|e| panic!("{t:?} {m:?}: makespan plan: {e}"));
+            assert_eq!(r::plan_makespan(&plan), u64::from(mk), "{t:?} {m:?}");
+            if mk > mu0 {
+                let p = params(model, Algorithm::Makespan, mk - 1, mk - 1 - mu0, None);
+                assert!(solve(&instance, &dist, &p).is_none(), "{t:?} {m:?}: SAT below the optimal makespan");
+            }
+        }
+    }
+    assert!(checked >= 250, "only {checked} solvable (instance, model) pairs checked");
+}
