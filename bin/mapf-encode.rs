@@ -56,6 +56,7 @@ fn run(args: &Args) -> Result<u8> {
         delta: args.delta,
         delta_prime: algorithm.delta_prime(args.delta, dist.xi0(), eps),
         amo: args.formula.amo,
+        one_position: args.formula.one_position,
         cardinality: args.formula.cardinality,
     };
     let enc = encode::encode(&instance, &dist, &params)?;

@@ -87,6 +87,10 @@ pub struct FormulaArgs {
     /// At-most-one encoding for one_position and vertex_conflict groups.
     #[arg(long, value_enum, default_value_t = Amo::BySize)]
     pub amo: Amo,
+    /// Also write the one_position family (at most one vertex per agent and time). It is
+    /// implied: every other constraint holds for the one path mapf-decode follows.
+    #[arg(long)]
+    pub one_position: bool,
     /// Cardinality encoding of the cost bound.
     #[arg(long, value_enum, default_value_t = Cardinality::Seqcounter)]
     pub cardinality: Cardinality,

@@ -64,6 +64,7 @@ pub fn comments(
         ("mu0", dist.mu0().to_string()),
         ("cardinality", card.to_owned()),
         ("amo", p.amo.name().to_owned()),
+        ("one_position", if p.one_position { "yes" } else { "no" }.to_owned()),
     ] {
         out.push(format!("param {name} {value}"));
     }

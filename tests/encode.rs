@@ -32,6 +32,7 @@ fn snapshots_grid_every_model_and_algorithm() {
             ("bounded", &["--eps", "0.2"][..]),
             ("unbounded", &["--unbounded"][..]),
             ("makespan", &["--algorithm", "makespan"][..]),
+            ("optimal-one-position", &["--one-position"][..]),
         ] {
             let mut args = vec!["--scen", "fixtures/tiny/pocket.scen", "--delta", "2", "--model", model];
             args.extend_from_slice(extra);
@@ -84,6 +85,7 @@ fn params(model: Model, algorithm: Algorithm, mu: u32, delta: u32, delta_prime: 
         delta,
         delta_prime,
         amo: Amo::BySize,
+        one_position: false,
         cardinality: Cardinality::Seqcounter,
     }
 }
@@ -93,7 +95,8 @@ fn snapshots_each_family_readable() {
     let instance = movingai::load(None, &fixture("tiny/ring.scen"), None).expect("ring");
     let dist = Distances::new(&instance).expect("distances");
     for model in [Model::Standard, Model::Pebble] {
-        let p = params(model, Algorithm::Optimal, dist.mu0() + 1, 1, Some(1));
+        let p =
+            Params { one_position: true, ..params(model, Algorithm::Optimal, dist.mu0() + 1, 1, Some(1)) };
         let enc = encode::encode(&instance, &dist, &p).expect("encode");
         for family in Family::ALL {
             if family == Family::At {
@@ -238,8 +241,13 @@ fn random_tiny_instances_match_the_reference() {
         return;
     }
     let mut checked = 0;
-    for t in r::random_instances(2017, 220) {
+    for (i, t) in r::random_instances(2017, 220).into_iter().enumerate() {
         let instance = load_tiny(&t);
+        // Every other instance also gets the optional one_position family.
+        let params = |model, algorithm, mu, delta, dp| Params {
+            one_position: i % 2 == 1,
+            ..params(model, algorithm, mu, delta, dp)
+        };
         for m in r::MODELS {
             let model = lib_model(m);
             let Ok(dist) = Distances::new(&instance) else {

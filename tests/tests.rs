@@ -4,6 +4,8 @@
 mod util;
 // reference: an exhaustive joint-state MAPF solver sharing no code with the library.
 mod reference;
+// bad_input: one fixture per input defect, messages snapshotted.
+mod bad_input;
 // encode: snapshots and semantic checks of the formulas.
 mod encode;
 // solver: presets against real solver processes.

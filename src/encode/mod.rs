@@ -42,6 +42,8 @@ pub struct Params {
     pub delta_prime: Option<u64>,
     /// At-most-one encoding.
     pub amo: Amo,
+    /// Whether to write the `one_position` family (redundant: see its module).
+    pub one_position: bool,
     /// Cardinality encoding.
     pub cardinality: Cardinality,
 }
@@ -230,7 +232,9 @@ pub fn encode_mdds(instance: &Instance, dist: &Distances, params: &Params, mdds:
     successor::encode(&nodes, &mut cnf);
     record(Family::Successor, &cnf, before);
     let before = mark(&cnf);
-    one_position::encode(&nodes, params.amo, &mut cnf);
+    if params.one_position {
+        one_position::encode(&nodes, params.amo, &mut cnf);
+    }
     record(Family::OnePosition, &cnf, before);
     let before = mark(&cnf);
     vertex_conflict::encode(&nodes, params.amo, &mut cnf);

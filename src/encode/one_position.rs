@@ -1,8 +1,17 @@
-//! # one_position: an agent is in one place at a time
+//! # one_position: an agent is in one place at a time (optional, `--one-position`)
 //!
 //! At most one of agent a's nodes in each layer t: one at-most-one group per layer of
 //! width w >= 2 (pairwise w(w-1)/2 clauses for w <= 5, ladder 3w - 4 clauses and w - 1
 //! variables above).
+//!
+//! The family is implied for what the formula is used for. Every other family is
+//! anti-monotone in the node variables except `endpoints` and `successor`, with one
+//! exception, the stay literal of the linear `following` form, which is only needed
+//! when the occupier is the agent itself (`vertex_conflict` excludes anyone else). So
+//! the one path per agent that the decoder follows through true successor nodes
+//! satisfies every clause of any model, and each plan within the bounds gives a model.
+//! It is off by default: it doubles the formula, and measured solve times are no
+//! better with it (docs/encoding.md).
 
 use super::Nodes;
 use crate::amo::Amo;

@@ -7,7 +7,7 @@
 //!   -at(a,u,t) | -at(a,v,t+1) | e and |B| clauses -at(b,v,t) | -at(b,u,t+1) | -e.
 //!
 //! So the family is linear, not quadratic, in the number of agents sharing an edge.
-//! (One agent in both F and B cannot clash with itself: `one_position` keeps it in one place.)
+//! (An agent in both F and B cannot clash with itself in a plan: it is in one place at a time.)
 
 use super::Nodes;
 use crate::cnf::Cnf;

@@ -180,11 +180,11 @@ pub fn parse_scen(text: &str, path: &str) -> Result<Vec<ScenRow>, InputError> {
         }
         let fields: Vec<&str> = line.split('\t').collect();
         if fields.len() != 9 {
-            return Err(InputError::at(
-                path,
-                no,
-                expected("9 tab-separated fields", &format!("{} field(s)", fields.len())),
-            ));
+            let kind = InputErrorKind::Expected {
+                expected: "9 tab-separated fields".into(),
+                found: fields.len().to_string(),
+            };
+            return Err(InputError::at(path, no, kind));
         }
         let num = |i: usize, what: &str| -> Result<u64, InputError> {
             let f = fields[i].trim();

@@ -1,0 +1,60 @@
+//! bad_input: every malformed instance gets one line naming file, line and defect, a
+//! non-zero exit, no panic and no output file.
+
+use crate::util::{bin, run};
+
+/// (arguments after the binary, expected exit code); messages are snapshotted.
+const CASES: &[(&[&str], i32)] = &[
+    (&["--map", "fixtures/bad/ragged-row.map", "--scen", "fixtures/bad/two-agents.scen"], 2),
+    (&["--map", "fixtures/bad/bad-cell.map", "--scen", "fixtures/bad/two-agents.scen"], 2),
+    (&["--map", "fixtures/bad/missing-rows.map", "--scen", "fixtures/bad/two-agents.scen"], 2),
+    (&["--map", "fixtures/bad/bad-height.map", "--scen", "fixtures/bad/two-agents.scen"], 2),
+    (&["--map", "fixtures/bad/missing-map-line.map", "--scen", "fixtures/bad/two-agents.scen"], 2),
+    (&["--map", "fixtures/bad/extra-row.map", "--scen", "fixtures/bad/two-agents.scen"], 2),
+    (&["--map", "fixtures/bad/no-such.map", "--scen", "fixtures/bad/two-agents.scen"], 2),
+    (&["--scen", "fixtures/bad/no-version.scen"], 2),
+    (&["--scen", "fixtures/bad/eight-fields.scen"], 2),
+    (&["--scen", "fixtures/bad/bad-number.scen"], 2),
+    (&["--scen", "fixtures/bad/start-blocked.scen"], 2),
+    (&["--scen", "fixtures/bad/goal-outside.scen"], 2),
+    (&["--scen", "fixtures/bad/duplicate-start.scen"], 2),
+    (&["--scen", "fixtures/bad/duplicate-goal.scen"], 2),
+    (&["--scen", "fixtures/bad/map-size.scen"], 2),
+    (&["--scen", "fixtures/bad/no-agents.scen"], 2),
+    (&["--scen", "fixtures/bad/map-not-found.scen"], 2),
+    (&["--scen", "fixtures/bad/mixed-maps.scen"], 2),
+    (&["--scen", "fixtures/bad/two-agents.scen", "--agents", "3"], 2),
+    (&["--scen", "fixtures/bad/two-agents.scen", "--agents", "0"], 2),
+    (&["--scen", "fixtures/bad/two-agents.scen", "--agents", "-1"], 2),
+    (&["--scen", "fixtures/bad/two-agents.scen", "--eps", "1e-2"], 2),
+    (&["--scen", "fixtures/bad/two-agents.scen", "--eps", "0.1", "--unbounded"], 2),
+    (&["--scen", "fixtures/bad/two-agents.scen", "--algorithm", "makespan", "--eps", "0.1"], 2),
+    (&["--scen", "fixtures/bad/two-agents.scen", "--makespan", "2"], 2),
+    (&["--scen", "fixtures/bad/two-agents.scen", "--model", "chess"], 2),
+    (&["--graph", "fixtures/bad/syntax.json"], 2),
+    (&["--graph", "fixtures/bad/unknown-field.json"], 2),
+    (&["--graph", "fixtures/bad/vertex-range.json"], 2),
+    (&["--graph", "fixtures/bad/self-loop.json"], 2),
+    (&["--graph", "fixtures/bad/duplicate-goal.json"], 2),
+    (&["--graph", "fixtures/bad/unreachable.json"], 1),
+    (&["--graph", "fixtures/bad/syntax.json", "--scen", "fixtures/bad/two-agents.scen"], 2),
+];
+
+#[test]
+fn each_bad_input_names_its_defect() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let target = dir.path().join("out.cnf");
+    let mut report = String::new();
+    for (args, code) in CASES {
+        let out = run(bin("mapf-encode").args(*args).arg("-o").arg(&target), b"");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(*code), "{args:?}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{args:?} panicked: {stderr}");
+        assert!(!target.exists(), "{args:?} left an output file");
+        // clap's usage errors span several lines; the first one says it all.
+        let first = stderr.lines().next().unwrap_or("");
+        report.push_str(&format!("{}\n  {first}\n", args.join(" ")));
+    }
+    assert_eq!(std::fs::read_dir(dir.path()).expect("dir").count(), 0, "temp files left behind");
+    insta::assert_snapshot!("bad-input-messages", report);
+}
