@@ -243,9 +243,11 @@ fn random_tiny_instances_match_the_reference() {
     let mut checked = 0;
     for (i, t) in r::random_instances(2017, 220).into_iter().enumerate() {
         let instance = load_tiny(&t);
-        // Every other instance also gets the optional one_position family.
+        // Every other instance also gets the optional one_position family, every third
+        // the totalizer.
         let params = |model, algorithm, mu, delta, dp| Params {
             one_position: i % 2 == 1,
+            cardinality: if i % 3 == 0 { Cardinality::Totalizer } else { Cardinality::Seqcounter },
             ..params(model, algorithm, mu, delta, dp)
         };
         for m in r::MODELS {

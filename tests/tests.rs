@@ -8,6 +8,8 @@ mod reference;
 mod bad_input;
 // encode: snapshots and semantic checks of the formulas.
 mod encode;
+// encodings: truth tables of every at-most-one and cardinality encoding.
+mod encodings;
 // solver: presets against real solver processes.
 mod solver;
 // validate: mapf-validate on good, bad and peer-format plans.

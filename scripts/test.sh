@@ -1,0 +1,10 @@
+#!/usr/bin/env bash
+# The test command (README, .ci/run): installs the SAT solvers the tests run, then
+# checks formatting and lints and runs every test. Under CI=true a test whose solver is
+# missing fails instead of skipping.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/install-solvers.sh
+cargo fmt --all -- --check
+cargo clippy --all-targets --locked -- -D warnings
+cargo test --locked
