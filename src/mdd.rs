@@ -58,6 +58,33 @@ impl Mdd {
         self.layers.is_empty()
     }
 
+    /// Removes the nodes `(v, t)` for which `blocked(t, v)` holds, then every node left
+    /// without a successor (below the horizon) or a predecessor (above layer 0). Returns
+    /// the number of nodes removed; the MDD may become empty.
+    pub fn restrict(&mut self, graph: &Graph, blocked: impl Fn(usize, Vertex) -> bool) -> usize {
+        let before = self.num_nodes();
+        for (t, layer) in self.layers.iter_mut().enumerate() {
+            layer.retain(|&v| !blocked(t, v));
+        }
+        let linked = |from: &[Vertex], v: Vertex| {
+            from.binary_search(&v).is_ok() || graph.neighbors(v).iter().any(|u| from.binary_search(u).is_ok())
+        };
+        // Backward then forward reaches the fixpoint: a node dropped going forward had no
+        // surviving predecessor, so no survivor depended on it as its only successor.
+        for t in (0..self.layers.len().saturating_sub(1)).rev() {
+            let (now, next) = self.layers.split_at_mut(t + 1);
+            now[t].retain(|&v| linked(&next[0], v));
+        }
+        for t in 1..self.layers.len() {
+            let (prev, now) = self.layers.split_at_mut(t);
+            now[0].retain(|&v| linked(&prev[t - 1], v));
+        }
+        if self.layers.iter().any(Vec::is_empty) {
+            self.layers.clear();
+        }
+        before - self.num_nodes()
+    }
+
     /// Returns the goal vertex.
     #[must_use]
     pub fn goal(&self) -> Vertex {
@@ -76,10 +103,10 @@ impl Mdd {
         self.layers.len()
     }
 
-    /// Returns layer `t`'s vertices, sorted.
+    /// Returns layer `t`'s vertices, sorted (none past the last layer or in an empty MDD).
     #[must_use]
     pub fn layer(&self, t: usize) -> &[Vertex] {
-        &self.layers[t]
+        self.layers.get(t).map_or(&[], Vec::as_slice)
     }
 
     /// Returns the index of `v` in layer `t`, if the node exists.
@@ -124,6 +151,22 @@ mod tests {
         let mut succ = Vec::new();
         mdd.for_each_successor(&g, 1, 1, |j, u| succ.push((j, u)));
         assert_eq!(succ, vec![(0, 1), (1, 2)]);
+    }
+
+    #[test]
+    fn restrict_drops_dead_ends_both_ways() {
+        // 0 - 1 - 2 and 1 - 3: start 0, goal 2, window 3. Blocking (2, 2) leaves the
+        // walks that wait once before the last step.
+        let g = Graph::explicit(4, &[(0, 1), (1, 2), (1, 3)]);
+        let mut mdd = Mdd::build(&bfs(&g, 0), &bfs(&g, 2), 2, 3, 3);
+        assert_eq!(mdd.layer(2), &[1, 2]);
+        let removed = mdd.restrict(&g, |t, v| t == 2 && v == 2);
+        assert_eq!(removed, 1);
+        assert_eq!(mdd.layer(1), &[0, 1]);
+        assert_eq!(mdd.layer(2), &[1]);
+        // Blocking the goal at the horizon empties the MDD.
+        assert!(mdd.restrict(&g, |t, v| t == 3 && v == 2) > 0);
+        assert!(mdd.is_empty());
     }
 
     #[test]

@@ -185,7 +185,34 @@ pub fn build_mdds(instance: &Instance, dist: &Distances, params: &Params) -> Res
         }
         mdds.push(mdd);
     }
+    settle(instance, params, &mut mdds);
     Ok(mdds)
+}
+
+/// Removes from each MDD the nodes no plan within the windows can use because another
+/// agent is certainly there: its goal from the end of its window on, and (pebble model)
+/// its start at time 1, which it occupied at time 0. Returns the nodes removed. An MDD
+/// may become empty: the formula is then unsatisfiable (see `endpoints`).
+fn settle(instance: &Instance, params: &Params, mdds: &mut [Mdd]) -> usize {
+    let n = instance.graph.num_vertices();
+    // Per vertex: the agent whose goal it is and the time it is certainly there from.
+    let mut settled: Vec<Option<(usize, u32)>> = vec![None; n];
+    let mut left: Vec<Option<usize>> = vec![None; n];
+    for (a, (agent, mdd)) in instance.agents.iter().zip(mdds.iter()).enumerate() {
+        settled[agent.goal as usize] = Some((a, mdd.window()));
+        if params.model == Model::Pebble {
+            left[agent.start as usize] = Some(a);
+        }
+    }
+    let mut removed = 0;
+    for (b, mdd) in mdds.iter_mut().enumerate() {
+        removed += mdd.restrict(&instance.graph, |t, v| {
+            let by_goal = settled[v as usize].is_some_and(|(a, from)| a != b && t as u32 >= from);
+            let by_start = t == 1 && left[v as usize].is_some_and(|a| a != b);
+            by_goal || by_start
+        });
+    }
+    removed
 }
 
 /// Returns F(mu, Delta') for `instance` under `params`.
@@ -269,9 +296,9 @@ impl Encoding {
     /// Returns the (agent, vertex, time) of an `at` variable, `None` for other variables.
     #[must_use]
     pub fn node_of(&self, var: i32) -> Option<(usize, Vertex, usize)> {
-        // Agents' blocks are consecutive: find the last agent whose first variable is <= var.
-        let a = self.first_var.partition_point(|layers| layers.first().is_some_and(|&f| f <= var));
-        let a = a.checked_sub(1)?;
+        // Agents' blocks are consecutive (emptied MDDs have none): the last agent whose
+        // first variable is <= var.
+        let a = self.first_var.iter().rposition(|layers| layers.first().is_some_and(|&f| f <= var))?;
         let layers = &self.first_var[a];
         let t = layers.partition_point(|&f| f <= var).checked_sub(1)?;
         let j = (var - layers[t]) as usize;
