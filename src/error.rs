@@ -55,6 +55,9 @@ pub enum Error {
     /// A limit was reached before an answer.
     #[error("limit reached: {0}")]
     Limit(String),
+    /// A plan that breaks the rules of its instance (see [`crate::validate`]).
+    #[error("invalid plan: {0}")]
+    InvalidPlan(#[from] crate::validate::Violation),
 }
 
 impl Error {
@@ -63,7 +66,7 @@ impl Error {
     pub fn exit_code(&self) -> u8 {
         match self {
             Error::Input(_) | Error::Io { .. } | Error::Usage(_) => exit::ERROR,
-            Error::Unsolvable(_) => exit::NO,
+            Error::Unsolvable(_) | Error::InvalidPlan(_) => exit::NO,
             Error::Limit(_) => exit::LIMIT,
         }
     }

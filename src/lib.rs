@@ -25,3 +25,5 @@ pub use error::{Error, Result};
 pub use graph::{Graph, Vertex};
 pub use instance::{Agent, InputError, Instance};
 pub use model::Model;
+pub use plan::Plan;
+pub use validate::Violation;

@@ -1,0 +1,57 @@
+//! # mapf-validate
+//!
+//! Checks a plan (mapf-sat JSON, EECBS or LaCAM) against its instance and prints one
+//! verdict line: `valid: ...` (exit 0) or `invalid: <first violation>` (exit 1). Bad
+//! arguments and unreadable or malformed files exit 2.
+
+use clap::Parser;
+use mapf_sat::cli::{self, InstanceArgs, ModelArgs};
+use mapf_sat::error::{exit, Error, Result};
+use mapf_sat::plan::{self, Format};
+use mapf_sat::validate;
+use mapf_sat::Model;
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Check a MAPF plan against its instance: exit 0 if valid, 1 if invalid (naming the
+/// first violation in time order), 2 on a usage or input error.
+#[derive(Debug, Parser)]
+#[command(name = "mapf-validate", version)]
+struct Args {
+    #[command(flatten)]
+    instance: InstanceArgs,
+    #[command(flatten)]
+    model: ModelArgs,
+    /// Plan file format: auto detects json (`{`), eecbs (`Agent 0: ...`) and lacam
+    /// (`key=value` lines) by the first non-blank line.
+    #[arg(long, value_enum, default_value_t = Format::Auto)]
+    format: Format,
+    /// The plan file; `-` reads stdin.
+    #[arg(value_name = "PLAN", default_value = "-")]
+    plan: PathBuf,
+}
+
+fn main() -> ExitCode {
+    cli::finish("mapf-validate", run(&Args::parse()))
+}
+
+fn run(args: &Args) -> Result<u8> {
+    let instance = args.instance.load()?;
+    let file = plan::load(&args.plan, &instance, args.format)?;
+    let model = args.model.model;
+    // Pebble plans are standard plans too; only the weaker check deserves a word.
+    if file.plan.meta.model == Some(Model::Pebble) && model == Model::Standard {
+        eprintln!("mapf-validate: note: the plan says model pebble; checking only the standard rules (give --model pebble)");
+    }
+    let (line, code) = match validate::check_file(&instance, &file, model) {
+        Ok(report) => (format!("valid: {report}"), exit::OK),
+        Err(violation) => (format!("invalid: {violation}"), exit::NO),
+    };
+    // The exit code is the verdict: a reader that closed stdout early must not turn
+    // "invalid" into 0, so a broken pipe here keeps the code (other errors exit 2).
+    match writeln!(std::io::stdout().lock(), "{line}") {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(Error::io("<stdout>", e)),
+        _ => Ok(code),
+    }
+}

@@ -1,1 +1,0 @@
-//! Plans: agents' paths over time, their costs, and the file formats they travel in.

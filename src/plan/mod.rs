@@ -1,0 +1,681 @@
+//! Plans: agents' paths over time, their costs, and the files they travel in.
+//!
+//! A [`Plan`] holds one path per agent (vertex ids, one per time step from 0 to the
+//! agent's arrival, after which it stays put), what the plan claims about itself
+//! ([`Claims`]: costs, lower bound, algorithm, eps) and how it was found ([`Meta`]).
+//! [`json`] reads and writes mapf-sat's own plan format (`docs/plan.md`); [`peers`] reads
+//! the path files of EECBS / CBSH2-RTC and LaCAM / LaCAM3 / PIBT2. [`read`] picks the
+//! reader ([`Format`]).
+//!
+//! Reading does not validate, it only maps cells to vertices and keeps what the file
+//! claims; [`crate::validate`] judges. A position that is not a vertex of the instance
+//! (a blocked cell, a cell outside the map, an unknown vertex id) is not a read error
+//! but a violation: a [`PlanFile`] keeps the plan up to the first such position and
+//! names it as an [`OffGraph`], so the validator can still report violations in time
+//! order.
+
+pub mod json;
+pub mod peers;
+
+use crate::graph::{Graph, Shape, Vertex};
+use crate::instance::{InputError, InputErrorKind, Instance};
+use crate::model::Model;
+use serde::{Deserialize, Serialize};
+use std::fmt;
+use std::path::Path;
+use std::str::FromStr;
+
+/// Returns the cost of one path: the last time it is not at its final vertex, plus 1
+/// (0 for a path that never leaves its first vertex, and for an empty path).
+///
+/// This is the sum-of-costs convention of MAPF benchmarks (and of LaCAM, PIBT2,
+/// EECBS): waiting at the goal after the last arrival is free, waiting before it is not.
+#[must_use]
+pub fn path_cost(path: &[Vertex]) -> u64 {
+    match path.last() {
+        None => 0,
+        Some(&end) => path.iter().rposition(|&v| v != end).map_or(0, |i| i as u64 + 1),
+    }
+}
+
+/// A plan: one path per agent plus what it claims and how it was found.
+///
+/// # Guarantees
+/// [`Plan::new`] and every reader normalise paths: a path ends at the agent's arrival
+/// (trailing repeats of its last vertex are dropped), so `path.len() == cost + 1`.
+/// The fields are public; code that builds a plan by hand may skip normalising, and
+/// every method here still counts costs as [`path_cost`] does.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct Plan {
+    /// `paths[i][t]` is agent i's vertex at time t, for t up to its arrival.
+    pub paths: Vec<Vec<Vertex>>,
+    /// What the plan says about its costs and optimality (checked by the validator).
+    #[serde(default)]
+    pub claims: Claims,
+    /// How the plan was found (reported, not checked).
+    #[serde(default)]
+    pub meta: Meta,
+}
+
+/// What a plan claims about itself; `None` claims nothing.
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct Claims {
+    /// The sum of costs the plan claims to have.
+    pub sum_of_costs: Option<u64>,
+    /// The makespan the plan claims to have.
+    pub makespan: Option<u64>,
+    /// A proven lower bound on the optimal sum of costs (on the optimal makespan for
+    /// [`Algorithm::Makespan`]).
+    pub lower_bound: Option<u64>,
+    /// Which guarantee the search gives.
+    pub algorithm: Option<Algorithm>,
+    /// The suboptimality factor of [`Algorithm::Bounded`].
+    pub eps: Option<Eps>,
+}
+
+/// How a plan was found: reported, never checked.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct Meta {
+    /// The conflict model the plan was found under.
+    #[serde(default, with = "opt_model")]
+    pub model: Option<Model>,
+    /// The SAT solver (or peer program) that found it.
+    pub solver: Option<String>,
+    /// One entry per formula solved, in order.
+    #[serde(default)]
+    pub iterations: Vec<Iteration>,
+}
+
+/// The guarantee a search gives about the plan it returns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Algorithm {
+    /// Sum-of-costs optimal: the plan's sum of costs equals its lower bound.
+    Optimal,
+    /// Bounded suboptimal: sum of costs at most `(1 + eps) * lower_bound`.
+    Bounded,
+    /// Any plan; the lower bound is still a lower bound.
+    Unbounded,
+    /// Makespan optimal; the lower bound bounds the makespan.
+    Makespan,
+}
+
+impl Algorithm {
+    /// Returns the name used on the command line and in plan files.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Algorithm::Optimal => "optimal",
+            Algorithm::Bounded => "bounded",
+            Algorithm::Unbounded => "unbounded",
+            Algorithm::Makespan => "makespan",
+        }
+    }
+}
+
+/// One solved formula F(mu, Delta') of the search.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Iteration {
+    /// The cost slack Delta.
+    pub delta: u64,
+    /// The makespan bound mu.
+    pub mu: u64,
+    /// The cost bound Delta' given to the formula, `None` if it had none.
+    pub delta_prime: Option<u64>,
+    /// Variables of the formula.
+    pub variables: u64,
+    /// Clauses of the formula.
+    pub clauses: u64,
+    /// Wall-clock seconds spent building and writing the formula.
+    pub encode_seconds: f64,
+    /// Wall-clock seconds the solver took.
+    pub solve_seconds: f64,
+    /// The solver's answer.
+    pub answer: Answer,
+}
+
+/// A SAT solver's definite answer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Answer {
+    /// Satisfiable.
+    #[serde(rename = "SAT")]
+    Sat,
+    /// Unsatisfiable.
+    #[serde(rename = "UNSAT")]
+    Unsat,
+}
+
+impl Plan {
+    /// Returns the plan with these paths (normalised) and no claims or metadata.
+    #[must_use]
+    pub fn new(paths: Vec<Vec<Vertex>>) -> Plan {
+        let paths = paths
+            .into_iter()
+            .map(|mut p| {
+                if !p.is_empty() {
+                    p.truncate(path_cost(&p) as usize + 1);
+                }
+                p
+            })
+            .collect();
+        Plan { paths, claims: Claims::default(), meta: Meta::default() }
+    }
+
+    /// Returns the number of agents (paths).
+    #[must_use]
+    pub fn num_agents(&self) -> usize {
+        self.paths.len()
+    }
+
+    /// Returns agent `agent`'s vertex at time `t`: its last vertex once its path has
+    /// ended; `None` for an unknown agent or an empty path.
+    #[must_use]
+    pub fn position(&self, agent: usize, t: usize) -> Option<Vertex> {
+        let path = self.paths.get(agent)?;
+        path.get(t).or(path.last()).copied()
+    }
+
+    /// Returns agent `agent`'s cost ([`path_cost`]), 0 for an unknown agent.
+    #[must_use]
+    pub fn cost(&self, agent: usize) -> u64 {
+        self.paths.get(agent).map_or(0, |p| path_cost(p))
+    }
+
+    /// Returns the sum of the agents' costs, computed from the paths.
+    #[must_use]
+    pub fn sum_of_costs(&self) -> u64 {
+        self.paths.iter().map(|p| path_cost(p)).sum()
+    }
+
+    /// Returns the makespan: the largest agent cost (the time the last agent arrives).
+    #[must_use]
+    pub fn makespan(&self) -> u64 {
+        self.paths.iter().map(|p| path_cost(p)).max().unwrap_or(0)
+    }
+
+    /// Returns the plan as a mapf-sat plan file (`docs/plan.md`): cells `[x, y]` on grid
+    /// instances, vertex ids on JSON graphs.
+    ///
+    /// # Guarantees
+    /// `sum_of_costs` and `makespan` are computed from the paths, whatever
+    /// [`Plan::claims`] says; the other claims and the metadata are written as they are.
+    /// [`Plan::from_json`] reads the text back into an equal plan, except that the two
+    /// cost claims are then present. A vertex that is not in the graph (only a plan built
+    /// by hand has one) is written as its bare id.
+    #[must_use]
+    pub fn to_json(&self, instance: &Instance) -> String {
+        json::write(self, instance)
+    }
+
+    /// Reads a mapf-sat plan file for `instance`; `path` names it in errors.
+    ///
+    /// # Errors
+    /// An [`InputError`] with line and column for malformed JSON, a field of the wrong
+    /// type, a `start`/`goal` that is not the instance's, or a position that is not a
+    /// vertex of the instance (use [`read`] to get such a plan for validation instead).
+    pub fn from_json(text: &str, path: &str, instance: &Instance) -> Result<Plan, InputError> {
+        let file = json::parse(text, path, instance)?;
+        match file.off_graph {
+            None => Ok(file.plan),
+            Some(off) => Err(json::off_graph_error(text, path, &off)),
+        }
+    }
+}
+
+/// The decimal eps of a bounded-suboptimal search, kept exactly: `units / 10^scale`.
+///
+/// Bounds are checked in integers, `cost * 10^scale <= (10^scale + units) * lower_bound`,
+/// so eps = 0.15 and a lower bound of 100 allow a cost of 115, which the f64 product
+/// `(1.0 + 0.15) * 100.0 = 114.99999999999999` would not.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Eps {
+    units: u64,
+    scale: u32,
+}
+
+/// Decimal places an [`Eps`] may have.
+const MAX_EPS_SCALE: u32 = 18;
+
+impl Eps {
+    /// Returns eps = `units / 10^scale`, `None` if `scale` exceeds 18.
+    #[must_use]
+    pub fn new(units: u64, scale: u32) -> Option<Eps> {
+        (scale <= MAX_EPS_SCALE).then_some(Eps { units, scale }.reduced())
+    }
+
+    /// Returns the eps whose shortest decimal form is that of `x` (`0.1` for `0.1_f64`),
+    /// `None` for a negative, non-finite or too precise value.
+    #[must_use]
+    pub fn from_f64(x: f64) -> Option<Eps> {
+        if !x.is_finite() || x < 0.0 {
+            return None;
+        }
+        // Display of f64 is the shortest decimal that reads back as x, never exponential.
+        x.to_string().parse().ok()
+    }
+
+    /// Returns eps as the nearest f64.
+    #[must_use]
+    pub fn to_f64(self) -> f64 {
+        self.to_string().parse().unwrap_or(f64::NAN)
+    }
+
+    /// Returns whether a sum of costs `cost` is within `(1 + eps) * lower_bound`, exactly.
+    #[must_use]
+    pub fn allows(self, cost: u64, lower_bound: u64) -> bool {
+        let scale = 10u128.pow(self.scale);
+        // cost * scale < 2^64 * 10^18 always fits; a bound past u128 allows everything.
+        (scale + u128::from(self.units))
+            .checked_mul(u128::from(lower_bound))
+            .map_or(true, |bound| u128::from(cost) * scale <= bound)
+    }
+
+    /// Returns the largest cost within `(1 + eps) * lower_bound`: its floor, at most
+    /// `u64::MAX`.
+    #[must_use]
+    pub fn max_cost(self, lower_bound: u64) -> u64 {
+        let scale = 10u128.pow(self.scale);
+        (scale + u128::from(self.units))
+            .checked_mul(u128::from(lower_bound))
+            .and_then(|bound| u64::try_from(bound / scale).ok())
+            .unwrap_or(u64::MAX)
+    }
+
+    fn reduced(mut self) -> Eps {
+        while self.scale > 0 && self.units % 10 == 0 {
+            self.units /= 10;
+            self.scale -= 1;
+        }
+        self
+    }
+}
+
+/// An eps that is not a non-negative decimal of at most 18 decimal places.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("expected a non-negative decimal eps such as 0.1 (at most 18 decimal places), found {0:?}")]
+pub struct ParseEpsError(String);
+
+impl FromStr for Eps {
+    type Err = ParseEpsError;
+
+    /// Parses `D`, `D.D...` or `.D...` (digits only; no sign, no exponent).
+    fn from_str(s: &str) -> Result<Eps, ParseEpsError> {
+        let bad = || ParseEpsError(s.to_owned());
+        let (int, frac) = s.split_once('.').unwrap_or((s, ""));
+        if (int.is_empty() && frac.is_empty())
+            || !(int.bytes().chain(frac.bytes()).all(|b| b.is_ascii_digit()))
+        {
+            return Err(bad());
+        }
+        let frac = frac.trim_end_matches('0');
+        let scale = u32::try_from(frac.len()).ok().filter(|&s| s <= MAX_EPS_SCALE).ok_or_else(bad)?;
+        let digits = format!("{int}{frac}");
+        let digits = digits.trim_start_matches('0');
+        let units = if digits.is_empty() { 0 } else { digits.parse::<u64>().map_err(|_| bad())? };
+        Ok(Eps { units, scale })
+    }
+}
+
+impl fmt::Display for Eps {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let scale = 10u64.pow(self.scale);
+        let (int, frac) = (self.units / scale, self.units % scale);
+        if self.scale == 0 {
+            write!(f, "{int}")
+        } else {
+            let frac = format!("{frac:0width$}", width = self.scale as usize);
+            write!(f, "{int}.{}", frac.trim_end_matches('0'))
+        }
+    }
+}
+
+impl Serialize for Eps {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_f64(self.to_f64())
+    }
+}
+
+impl<'de> Deserialize<'de> for Eps {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Eps, D::Error> {
+        struct Visitor;
+        impl serde::de::Visitor<'_> for Visitor {
+            type Value = Eps;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a non-negative decimal eps such as 0.1")
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<Eps, E> {
+                Ok(Eps { units: v, scale: 0 })
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<Eps, E> {
+                u64::try_from(v)
+                    .map_err(|_| E::custom(format!("eps {v} is negative")))
+                    .and_then(|v| self.visit_u64(v))
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<Eps, E> {
+                Eps::from_f64(v)
+                    .ok_or_else(|| E::custom(format!("expected a non-negative decimal eps, found {v}")))
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<Eps, E> {
+                v.parse().map_err(E::custom)
+            }
+        }
+        d.deserialize_any(Visitor)
+    }
+}
+
+/// serde for `Option<Model>` by the model's name.
+mod opt_model {
+    use crate::model::Model;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(model: &Option<Model>, s: S) -> Result<S::Ok, S::Error> {
+        match model {
+            Some(m) => s.serialize_some(m.name()),
+            None => s.serialize_none(),
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Model>, D::Error> {
+        match Option::<String>::deserialize(d)? {
+            None => Ok(None),
+            Some(name) => Model::from_name(&name).map(Some).ok_or_else(|| {
+                serde::de::Error::custom(format!(
+                    "unknown model {name:?}, expected \"standard\" or \"pebble\""
+                ))
+            }),
+        }
+    }
+}
+
+/// The plan file formats [`read`] understands.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, clap::ValueEnum)]
+pub enum Format {
+    /// Detect from the first non-blank line: `{` is json, `Agent ` is eecbs, `key=value`
+    /// is lacam.
+    #[default]
+    Auto,
+    /// mapf-sat's plan JSON (`docs/plan.md`).
+    Json,
+    /// EECBS / CBSH2-RTC `--outputPaths` files: `Agent i: (row,col)->...`.
+    Eecbs,
+    /// LaCAM / LaCAM3 / PIBT2 result files: `key=value` lines, then `solution=`.
+    Lacam,
+}
+
+impl Format {
+    /// Returns the format's name as given to `--format`.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::Auto => "auto",
+            Format::Json => "json",
+            Format::Eecbs => "eecbs",
+            Format::Lacam => "lacam",
+        }
+    }
+
+    /// Returns the format of `text` by its first non-blank line, `None` if it is none of
+    /// the known ones.
+    #[must_use]
+    pub fn detect(text: &str) -> Option<Format> {
+        let first = text.lines().map(str::trim).find(|l| !l.is_empty())?;
+        if first.starts_with('{') {
+            Some(Format::Json)
+        } else if first.starts_with("Agent ") {
+            Some(Format::Eecbs)
+        } else if first.contains('=') {
+            Some(Format::Lacam)
+        } else {
+            None
+        }
+    }
+}
+
+/// A position in a plan file that is not a vertex of the instance.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct OffGraph {
+    /// The agent, from 0 in scen order.
+    pub agent: usize,
+    /// The time step.
+    pub time: usize,
+    /// The position as the file names it: `(x,y)` or a vertex id.
+    pub place: String,
+    /// Why it is not a vertex.
+    pub why: OffGraphWhy,
+}
+
+/// Why a position is not a vertex of the instance.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OffGraphWhy {
+    /// A blocked cell of the map.
+    Blocked,
+    /// A cell outside the map.
+    Outside {
+        /// Map width.
+        width: u32,
+        /// Map height.
+        height: u32,
+    },
+    /// A vertex id beyond the graph's vertices.
+    NoSuchVertex {
+        /// The graph's number of vertices.
+        vertices: usize,
+    },
+}
+
+impl fmt::Display for OffGraph {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let OffGraph { agent, time, place, why } = self;
+        match why {
+            OffGraphWhy::Blocked => write!(f, "blocked cell: agent {agent} is at {place} at t={time}, a blocked cell"),
+            OffGraphWhy::Outside { width, height } => {
+                write!(f, "outside the map: agent {agent} is at {place} at t={time}, outside the {width}x{height} map")
+            }
+            OffGraphWhy::NoSuchVertex { vertices } => write!(
+                f,
+                "no such vertex: agent {agent} is at vertex {place} at t={time}, but the graph has vertices 0..{vertices}"
+            ),
+        }
+    }
+}
+
+/// What a plan file holds: the plan, cut before its first position off the graph.
+///
+/// # Guarantees
+/// With `off_graph` `None`, `plan` is the whole file. With `Some(off)`, every path of
+/// `plan` has at most `off.time` positions, all of them as the file gives them, and
+/// `off` is the off-graph position with the smallest time (then the smallest agent).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanFile {
+    /// The plan (cut as above).
+    pub plan: Plan,
+    /// The first position that is not a vertex of the instance.
+    pub off_graph: Option<OffGraph>,
+}
+
+/// Reads a plan file of the given format (detected for [`Format::Auto`]) for
+/// `instance`; `path` names it in errors.
+///
+/// # Errors
+/// An [`InputError`] naming the file, line and what was expected.
+pub fn read(text: &str, path: &str, instance: &Instance, format: Format) -> Result<PlanFile, InputError> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let format = match format {
+        Format::Auto => Format::detect(text).ok_or_else(|| {
+            let (no, line) = text.lines().enumerate().find(|(_, l)| !l.trim().is_empty()).unwrap_or((0, ""));
+            InputError::at(
+                path,
+                no + 1,
+                crate::instance::expected(
+                    "a plan: mapf-sat JSON (`{`), EECBS paths (`Agent 0: ...`) or a LaCAM result (`key=value`)",
+                    line,
+                ),
+            )
+        })?,
+        f => f,
+    };
+    match format {
+        Format::Json | Format::Auto => json::parse(text, path, instance),
+        Format::Eecbs => peers::parse_eecbs(text, path, instance),
+        Format::Lacam => peers::parse_lacam(text, path, instance),
+    }
+}
+
+/// Reads the plan file at `path` (`-` for stdin), as [`read`] does.
+///
+/// # Errors
+/// An [`InputError`] if the file cannot be read or is malformed.
+pub fn load(path: &Path, instance: &Instance, format: Format) -> Result<PlanFile, InputError> {
+    let (name, text) = if path.as_os_str() == "-" {
+        let mut text = String::new();
+        std::io::Read::read_to_string(&mut std::io::stdin(), &mut text)
+            .map_err(|e| InputError::file("<stdin>", InputErrorKind::Io(e)))?;
+        ("<stdin>".to_owned(), text)
+    } else {
+        let name = path.display().to_string();
+        let text =
+            std::fs::read_to_string(path).map_err(|e| InputError::file(&name, InputErrorKind::Io(e)))?;
+        (name, text)
+    };
+    read(&text, &name, instance, format)
+}
+
+/// A position as a reader found it.
+#[derive(Debug, Clone)]
+pub(crate) enum Place {
+    Vertex(Vertex),
+    Off(String, OffGraphWhy),
+}
+
+/// Returns the place of grid cell (x, y); on a non-grid graph, that no cell exists.
+pub(crate) fn place_of_cell(graph: &Graph, x: u64, y: u64) -> Place {
+    let name = format!("({x},{y})");
+    match graph.shape() {
+        Shape::Grid { width, height, .. } => {
+            if x >= u64::from(*width) || y >= u64::from(*height) {
+                return Place::Off(name, OffGraphWhy::Outside { width: *width, height: *height });
+            }
+            match graph.vertex_at(x as u32, y as u32) {
+                Some(v) => Place::Vertex(v),
+                None => Place::Off(name, OffGraphWhy::Blocked),
+            }
+        }
+        Shape::Explicit { .. } => {
+            Place::Off(name, OffGraphWhy::NoSuchVertex { vertices: graph.num_vertices() })
+        }
+    }
+}
+
+/// Returns the place of vertex id `id`.
+pub(crate) fn place_of_id(graph: &Graph, id: u64) -> Place {
+    match u32::try_from(id) {
+        Ok(v) if (v as usize) < graph.num_vertices() => Place::Vertex(v),
+        _ => Place::Off(id.to_string(), OffGraphWhy::NoSuchVertex { vertices: graph.num_vertices() }),
+    }
+}
+
+/// Builds a [`PlanFile`] from per-agent places, cutting the plan before the first
+/// off-graph place.
+pub(crate) fn assemble(places: Vec<Vec<Place>>, claims: Claims, meta: Meta) -> PlanFile {
+    let first_off = places
+        .iter()
+        .enumerate()
+        .filter_map(|(agent, path)| path.iter().position(|p| matches!(p, Place::Off(..))).map(|t| (t, agent)))
+        .min();
+    let cut = first_off.map_or(usize::MAX, |(t, _)| t);
+    let mut off_graph = None;
+    let mut paths = Vec::with_capacity(places.len());
+    for (agent, path) in places.into_iter().enumerate() {
+        let mut vertices = Vec::with_capacity(path.len().min(cut));
+        for (time, place) in path.into_iter().enumerate() {
+            match place {
+                Place::Vertex(v) if time < cut => vertices.push(v),
+                Place::Off(place, why) if first_off == Some((time, agent)) => {
+                    off_graph = Some(OffGraph { agent, time, place, why });
+                }
+                _ => {}
+            }
+        }
+        paths.push(vertices);
+    }
+    let mut plan = Plan::new(paths);
+    plan.claims = claims;
+    plan.meta = meta;
+    PlanFile { plan, off_graph }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn costs_ignore_trailing_goal_waits_only() {
+        assert_eq!(path_cost(&[]), 0);
+        assert_eq!(path_cost(&[3]), 0);
+        assert_eq!(path_cost(&[3, 3, 3]), 0);
+        assert_eq!(path_cost(&[3, 4, 4]), 1);
+        // Waiting before the last arrival counts.
+        assert_eq!(path_cost(&[3, 3, 4, 3, 3]), 3);
+        let plan = Plan::new(vec![vec![0, 1, 2, 2, 2], vec![5, 5], vec![7, 6, 7]]);
+        assert_eq!(plan.paths, vec![vec![0, 1, 2], vec![5], vec![7, 6, 7]]);
+        assert_eq!((plan.sum_of_costs(), plan.makespan()), (4, 2));
+        assert_eq!(plan.position(0, 9), Some(2));
+        assert_eq!(plan.position(3, 0), None);
+    }
+
+    #[test]
+    fn eps_parses_decimals_exactly() {
+        let e: Eps = "0.10".parse().unwrap();
+        assert_eq!(e, Eps::new(1, 1).unwrap());
+        assert_eq!(e.to_string(), "0.1");
+        assert_eq!("2".parse::<Eps>().unwrap().to_string(), "2");
+        assert_eq!(".25".parse::<Eps>().unwrap().to_string(), "0.25");
+        assert_eq!("0".parse::<Eps>().unwrap().to_string(), "0");
+        for bad in ["", ".", "-0.1", "1e-3", "0.1.2", " 1", "0.0000000000000000001"] {
+            assert!(bad.parse::<Eps>().is_err(), "{bad:?}");
+        }
+        assert_eq!(Eps::from_f64(0.1), Some(e));
+        assert_eq!(Eps::from_f64(1e-7).unwrap().to_string(), "0.0000001");
+        assert_eq!(Eps::from_f64(-0.5), None);
+        assert_eq!(Eps::from_f64(f64::NAN), None);
+    }
+
+    #[test]
+    fn eps_bounds_are_exact_where_floats_are_not() {
+        // In f64, (1.0 + 0.15) * 100.0 is 114.99999999999999, so a float check rejects 115.
+        assert!((1.0 + std::hint::black_box(0.15)) * 100.0 < 115.0);
+        let e = Eps::from_f64(0.15).unwrap();
+        assert!(e.allows(115, 100) && !e.allows(116, 100));
+        assert_eq!(e.max_cost(100), 115);
+        let e: Eps = "0.1".parse().unwrap();
+        assert!(e.allows(11, 10) && !e.allows(12, 10));
+        assert_eq!(e.max_cost(16), 17);
+        assert!(Eps::new(0, 0).unwrap().allows(5, 5));
+        assert_eq!(Eps::new(u64::MAX, 0).unwrap().max_cost(u64::MAX), u64::MAX);
+        assert!(Eps::new(u64::MAX, 0).unwrap().allows(u64::MAX, u64::MAX));
+        assert!(!Eps::new(u64::MAX, 18).unwrap().allows(u64::MAX, 1));
+    }
+
+    #[test]
+    fn detects_formats_by_first_line() {
+        assert_eq!(Format::detect("\n  {\"agents\": []}"), Some(Format::Json));
+        assert_eq!(Format::detect("Agent 0: (1,1)->\n"), Some(Format::Eecbs));
+        assert_eq!(Format::detect("agents=2\nsolution=\n"), Some(Format::Lacam));
+        assert_eq!(Format::detect("hello\n"), None);
+        assert_eq!(Format::detect(""), None);
+    }
+
+    #[test]
+    fn assemble_cuts_before_the_first_off_graph_place() {
+        let places = vec![
+            vec![Place::Vertex(0), Place::Vertex(1), Place::Off("(9,9)".into(), OffGraphWhy::Blocked)],
+            vec![Place::Vertex(5), Place::Off("(8,8)".into(), OffGraphWhy::Blocked), Place::Vertex(6)],
+        ];
+        let file = assemble(places, Claims::default(), Meta::default());
+        assert_eq!(file.plan.paths, vec![vec![0], vec![5]]);
+        let off = file.off_graph.unwrap();
+        assert_eq!((off.agent, off.time, off.place.as_str()), (1, 1, "(8,8)"));
+    }
+}
