@@ -6,11 +6,13 @@
 //! - unbounded (uMDD-SAT): no cardinality constraint, windows still xi0(a) + Delta.
 //! - makespan: every window is the whole horizon mu, no cardinality; makespan-optimal.
 
+use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::str::FromStr;
 
 /// Which member of the MDD-SAT family an iteration belongs to.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
 pub enum Algorithm {
     /// MDD-SAT: sum-of-costs optimal.
     #[default]
@@ -62,96 +64,165 @@ impl Algorithm {
     }
 }
 
-/// A suboptimality factor eps >= 0, kept as an exact decimal fraction so that
-/// floor(eps * n) has no rounding error (0.29 * 100 is 29, not 28.999...).
+/// The decimal eps of a bounded-suboptimal search, kept exactly: `units / 10^scale`,
+/// so floor(eps * n) and (1 + eps) * bound have no rounding error.
+///
+/// Bounds are checked in integers, `cost * 10^scale <= (10^scale + units) * lower_bound`,
+/// so eps = 0.15 and a lower bound of 100 allow a cost of 115, which the f64 product
+/// `(1.0 + 0.15) * 100.0 = 114.99999999999999` would not.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Eps {
-    num: u64,
-    den: u64,
+    units: u64,
+    scale: u32,
 }
+
+/// Decimal places an [`Eps`] may have.
+const MAX_EPS_SCALE: u32 = 18;
 
 impl Eps {
-    /// eps = 0.
-    pub const ZERO: Eps = Eps { num: 0, den: 1 };
-
-    /// Returns floor(eps * n).
+    /// Returns eps = `units / 10^scale`, `None` if `scale` exceeds 18.
     #[must_use]
-    pub fn floor_times(self, n: u64) -> u64 {
-        ((u128::from(self.num) * u128::from(n)) / u128::from(self.den)) as u64
+    pub fn new(units: u64, scale: u32) -> Option<Eps> {
+        (scale <= MAX_EPS_SCALE).then_some(Eps { units, scale }.reduced())
     }
 
-    /// Returns whether `cost <= (1 + eps) * bound`, exactly.
+    /// Returns the eps whose shortest decimal form is that of `x` (`0.1` for `0.1_f64`),
+    /// `None` for a negative, non-finite or too precise value.
     #[must_use]
-    pub fn within(self, cost: u64, bound: u64) -> bool {
-        u128::from(cost) * u128::from(self.den) <= u128::from(bound) * u128::from(self.den + self.num)
+    pub fn from_f64(x: f64) -> Option<Eps> {
+        if !x.is_finite() || x < 0.0 {
+            return None;
+        }
+        // Display of f64 is the shortest decimal that reads back as x, never exponential.
+        x.to_string().parse().ok()
     }
 
-    /// Returns eps as a float, for printing ratios.
+    /// Returns eps as the nearest f64.
     #[must_use]
-    pub fn as_f64(self) -> f64 {
-        self.num as f64 / self.den as f64
+    pub fn to_f64(self) -> f64 {
+        self.to_string().parse().unwrap_or(f64::NAN)
+    }
+
+    /// Returns whether a sum of costs `cost` is within `(1 + eps) * lower_bound`, exactly.
+    #[must_use]
+    pub fn allows(self, cost: u64, lower_bound: u64) -> bool {
+        let scale = 10u128.pow(self.scale);
+        // cost * scale < 2^64 * 10^18 always fits; a bound past u128 allows everything.
+        (scale + u128::from(self.units))
+            .checked_mul(u128::from(lower_bound))
+            .map_or(true, |bound| u128::from(cost) * scale <= bound)
+    }
+
+    /// Returns the largest cost within `(1 + eps) * lower_bound`: its floor, at most
+    /// `u64::MAX`.
+    #[must_use]
+    pub fn max_cost(self, lower_bound: u64) -> u64 {
+        let scale = 10u128.pow(self.scale);
+        (scale + u128::from(self.units))
+            .checked_mul(u128::from(lower_bound))
+            .and_then(|bound| u64::try_from(bound / scale).ok())
+            .unwrap_or(u64::MAX)
+    }
+
+    fn reduced(mut self) -> Eps {
+        while self.scale > 0 && self.units % 10 == 0 {
+            self.units /= 10;
+            self.scale -= 1;
+        }
+        self
     }
 }
 
-impl Default for Eps {
-    fn default() -> Eps {
-        Eps { num: 1, den: 100 }
-    }
-}
+/// An eps that is not a non-negative decimal of at most 18 decimal places.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("expected a non-negative decimal eps such as 0.1 (at most 18 decimal places), found {0:?}")]
+pub struct ParseEpsError(String);
 
 impl FromStr for Eps {
-    type Err = String;
+    type Err = ParseEpsError;
 
-    /// Parses a plain decimal such as `0.01`, `1`, `.5` (at most 9 decimals, at most 1000).
-    fn from_str(s: &str) -> Result<Eps, String> {
-        let bad = || format!("expected a decimal number like 0.01, found {s:?}");
+    /// Parses `D`, `D.D...` or `.D...` (digits only; no sign, no exponent).
+    fn from_str(s: &str) -> Result<Eps, ParseEpsError> {
+        let bad = || ParseEpsError(s.to_owned());
         let (int, frac) = s.split_once('.').unwrap_or((s, ""));
         if (int.is_empty() && frac.is_empty())
-            || !int.bytes().all(|b| b.is_ascii_digit())
-            || !frac.bytes().all(|b| b.is_ascii_digit())
-            || frac.len() > 9
-            || int.len() > 4
+            || !(int.bytes().chain(frac.bytes()).all(|b| b.is_ascii_digit()))
         {
             return Err(bad());
         }
-        let den = 10u64.pow(frac.len() as u32);
-        let int: u64 = if int.is_empty() { 0 } else { int.parse().map_err(|_| bad())? };
-        let frac: u64 = if frac.is_empty() { 0 } else { frac.parse().map_err(|_| bad())? };
-        if int > 1000 {
-            return Err(format!("eps {s} is above 1000"));
-        }
-        Ok(Eps { num: int * den + frac, den })
+        let frac = frac.trim_end_matches('0');
+        let scale = u32::try_from(frac.len()).ok().filter(|&s| s <= MAX_EPS_SCALE).ok_or_else(bad)?;
+        let digits = format!("{int}{frac}");
+        let digits = digits.trim_start_matches('0');
+        let units = if digits.is_empty() { 0 } else { digits.parse::<u64>().map_err(|_| bad())? };
+        Ok(Eps { units, scale })
     }
 }
 
 impl fmt::Display for Eps {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let int = self.num / self.den;
-        let mut frac = self.num % self.den;
-        if frac == 0 {
-            return write!(f, "{int}");
+        let scale = 10u64.pow(self.scale);
+        let (int, frac) = (self.units / scale, self.units % scale);
+        if self.scale == 0 {
+            write!(f, "{int}")
+        } else {
+            let frac = format!("{frac:0width$}", width = self.scale as usize);
+            write!(f, "{int}.{}", frac.trim_end_matches('0'))
         }
-        let mut digits = self.den.trailing_zeros_decimal();
-        while frac % 10 == 0 {
-            frac /= 10;
-            digits -= 1;
-        }
-        write!(f, "{int}.{frac:0width$}", width = digits as usize)
     }
 }
 
-trait DecimalZeros {
-    fn trailing_zeros_decimal(self) -> u32;
+impl Serialize for Eps {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_f64(self.to_f64())
+    }
 }
 
-impl DecimalZeros for u64 {
-    fn trailing_zeros_decimal(mut self) -> u32 {
-        let mut n = 0;
-        while self >= 10 && self % 10 == 0 {
-            self /= 10;
-            n += 1;
+impl<'de> Deserialize<'de> for Eps {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Eps, D::Error> {
+        struct Visitor;
+        impl serde::de::Visitor<'_> for Visitor {
+            type Value = Eps;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a non-negative decimal eps such as 0.1")
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<Eps, E> {
+                Ok(Eps { units: v, scale: 0 })
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<Eps, E> {
+                u64::try_from(v)
+                    .map_err(|_| E::custom(format!("eps {v} is negative")))
+                    .and_then(|v| self.visit_u64(v))
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<Eps, E> {
+                Eps::from_f64(v)
+                    .ok_or_else(|| E::custom(format!("expected a non-negative decimal eps, found {v}")))
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<Eps, E> {
+                v.parse().map_err(E::custom)
+            }
         }
-        n
+        d.deserialize_any(Visitor)
+    }
+}
+
+
+impl Eps {
+    /// eps = 0.
+    pub const ZERO: Eps = Eps { units: 0, scale: 0 };
+
+    /// Returns floor(eps * n).
+    #[must_use]
+    pub fn floor_times(self, n: u64) -> u64 {
+        let product = u128::from(self.units) * u128::from(n) / 10u128.pow(self.scale);
+        u64::try_from(product).unwrap_or(u64::MAX)
+    }
+}
+
+impl Default for Eps {
+    /// The bounded algorithm's default, 0.01.
+    fn default() -> Eps {
+        Eps { units: 1, scale: 2 }
     }
 }
 
@@ -168,7 +239,8 @@ mod tests {
         assert_eq!("2".parse::<Eps>().unwrap().to_string(), "2");
         assert!("1e-2".parse::<Eps>().is_err());
         assert!("-0.1".parse::<Eps>().is_err());
-        assert!(e.within(129, 100) && !e.within(130, 100));
+        assert_eq!(Eps::default().to_string(), "0.01");
+        assert!(e.allows(129, 100) && !e.allows(130, 100));
     }
 
     #[test]

@@ -294,7 +294,7 @@ fn random_tiny_instances_match_the_reference() {
                 .map(padded)
                 .unwrap_or_else(|| panic!("{t:?} {m:?}: bounded UNSAT up to Delta*"));
             r::check_plan(&t, m, &plan).unwrap_or_else(|e| panic!("{t:?} {m:?}: bounded plan: {e}"));
-            assert!(eps.within(r::plan_soc(&plan), opt), "{t:?} {m:?}: bounded plan too costly");
+            assert!(eps.allows(r::plan_soc(&plan), opt), "{t:?} {m:?}: bounded plan too costly");
             // makespan: SAT at the optimal makespan, UNSAT one below.
             let mk = u32::try_from(r::optimal_makespan(&t, m).expect("solvable")).expect("makespan");
             let p = params(model, Algorithm::Makespan, mk, mk - mu0, None);

@@ -17,13 +17,13 @@
 pub mod json;
 pub mod peers;
 
+pub use crate::algorithm::{Algorithm, Eps, ParseEpsError};
 use crate::graph::{Graph, Shape, Vertex};
 use crate::instance::{InputError, InputErrorKind, Instance};
 use crate::model::Model;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::path::Path;
-use std::str::FromStr;
 
 /// Returns the cost of one path: the last time it is not at its final vertex, plus 1
 /// (0 for a path that never leaves its first vertex, and for an empty path).
@@ -84,33 +84,6 @@ pub struct Meta {
     /// One entry per formula solved, in order.
     #[serde(default)]
     pub iterations: Vec<Iteration>,
-}
-
-/// The guarantee a search gives about the plan it returns.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum Algorithm {
-    /// Sum-of-costs optimal: the plan's sum of costs equals its lower bound.
-    Optimal,
-    /// Bounded suboptimal: sum of costs at most `(1 + eps) * lower_bound`.
-    Bounded,
-    /// Any plan; the lower bound is still a lower bound.
-    Unbounded,
-    /// Makespan optimal; the lower bound bounds the makespan.
-    Makespan,
-}
-
-impl Algorithm {
-    /// Returns the name used on the command line and in plan files.
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        match self {
-            Algorithm::Optimal => "optimal",
-            Algorithm::Bounded => "bounded",
-            Algorithm::Unbounded => "unbounded",
-            Algorithm::Makespan => "makespan",
-        }
-    }
 }
 
 /// One solved formula F(mu, Delta') of the search.
@@ -220,147 +193,6 @@ impl Plan {
             None => Ok(file.plan),
             Some(off) => Err(json::off_graph_error(text, path, &off)),
         }
-    }
-}
-
-/// The decimal eps of a bounded-suboptimal search, kept exactly: `units / 10^scale`.
-///
-/// Bounds are checked in integers, `cost * 10^scale <= (10^scale + units) * lower_bound`,
-/// so eps = 0.15 and a lower bound of 100 allow a cost of 115, which the f64 product
-/// `(1.0 + 0.15) * 100.0 = 114.99999999999999` would not.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub struct Eps {
-    units: u64,
-    scale: u32,
-}
-
-/// Decimal places an [`Eps`] may have.
-const MAX_EPS_SCALE: u32 = 18;
-
-impl Eps {
-    /// Returns eps = `units / 10^scale`, `None` if `scale` exceeds 18.
-    #[must_use]
-    pub fn new(units: u64, scale: u32) -> Option<Eps> {
-        (scale <= MAX_EPS_SCALE).then_some(Eps { units, scale }.reduced())
-    }
-
-    /// Returns the eps whose shortest decimal form is that of `x` (`0.1` for `0.1_f64`),
-    /// `None` for a negative, non-finite or too precise value.
-    #[must_use]
-    pub fn from_f64(x: f64) -> Option<Eps> {
-        if !x.is_finite() || x < 0.0 {
-            return None;
-        }
-        // Display of f64 is the shortest decimal that reads back as x, never exponential.
-        x.to_string().parse().ok()
-    }
-
-    /// Returns eps as the nearest f64.
-    #[must_use]
-    pub fn to_f64(self) -> f64 {
-        self.to_string().parse().unwrap_or(f64::NAN)
-    }
-
-    /// Returns whether a sum of costs `cost` is within `(1 + eps) * lower_bound`, exactly.
-    #[must_use]
-    pub fn allows(self, cost: u64, lower_bound: u64) -> bool {
-        let scale = 10u128.pow(self.scale);
-        // cost * scale < 2^64 * 10^18 always fits; a bound past u128 allows everything.
-        (scale + u128::from(self.units))
-            .checked_mul(u128::from(lower_bound))
-            .map_or(true, |bound| u128::from(cost) * scale <= bound)
-    }
-
-    /// Returns the largest cost within `(1 + eps) * lower_bound`: its floor, at most
-    /// `u64::MAX`.
-    #[must_use]
-    pub fn max_cost(self, lower_bound: u64) -> u64 {
-        let scale = 10u128.pow(self.scale);
-        (scale + u128::from(self.units))
-            .checked_mul(u128::from(lower_bound))
-            .and_then(|bound| u64::try_from(bound / scale).ok())
-            .unwrap_or(u64::MAX)
-    }
-
-    fn reduced(mut self) -> Eps {
-        while self.scale > 0 && self.units % 10 == 0 {
-            self.units /= 10;
-            self.scale -= 1;
-        }
-        self
-    }
-}
-
-/// An eps that is not a non-negative decimal of at most 18 decimal places.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("expected a non-negative decimal eps such as 0.1 (at most 18 decimal places), found {0:?}")]
-pub struct ParseEpsError(String);
-
-impl FromStr for Eps {
-    type Err = ParseEpsError;
-
-    /// Parses `D`, `D.D...` or `.D...` (digits only; no sign, no exponent).
-    fn from_str(s: &str) -> Result<Eps, ParseEpsError> {
-        let bad = || ParseEpsError(s.to_owned());
-        let (int, frac) = s.split_once('.').unwrap_or((s, ""));
-        if (int.is_empty() && frac.is_empty())
-            || !(int.bytes().chain(frac.bytes()).all(|b| b.is_ascii_digit()))
-        {
-            return Err(bad());
-        }
-        let frac = frac.trim_end_matches('0');
-        let scale = u32::try_from(frac.len()).ok().filter(|&s| s <= MAX_EPS_SCALE).ok_or_else(bad)?;
-        let digits = format!("{int}{frac}");
-        let digits = digits.trim_start_matches('0');
-        let units = if digits.is_empty() { 0 } else { digits.parse::<u64>().map_err(|_| bad())? };
-        Ok(Eps { units, scale })
-    }
-}
-
-impl fmt::Display for Eps {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let scale = 10u64.pow(self.scale);
-        let (int, frac) = (self.units / scale, self.units % scale);
-        if self.scale == 0 {
-            write!(f, "{int}")
-        } else {
-            let frac = format!("{frac:0width$}", width = self.scale as usize);
-            write!(f, "{int}.{}", frac.trim_end_matches('0'))
-        }
-    }
-}
-
-impl Serialize for Eps {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        s.serialize_f64(self.to_f64())
-    }
-}
-
-impl<'de> Deserialize<'de> for Eps {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Eps, D::Error> {
-        struct Visitor;
-        impl serde::de::Visitor<'_> for Visitor {
-            type Value = Eps;
-            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                f.write_str("a non-negative decimal eps such as 0.1")
-            }
-            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<Eps, E> {
-                Ok(Eps { units: v, scale: 0 })
-            }
-            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<Eps, E> {
-                u64::try_from(v)
-                    .map_err(|_| E::custom(format!("eps {v} is negative")))
-                    .and_then(|v| self.visit_u64(v))
-            }
-            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<Eps, E> {
-                Eps::from_f64(v)
-                    .ok_or_else(|| E::custom(format!("expected a non-negative decimal eps, found {v}")))
-            }
-            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<Eps, E> {
-                v.parse().map_err(E::custom)
-            }
-        }
-        d.deserialize_any(Visitor)
     }
 }
 
