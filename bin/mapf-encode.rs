@@ -3,10 +3,10 @@
 //! Writes the MDD-SAT formula F(mu, Delta') of one instance and one Delta as DIMACS CNF.
 
 use clap::Parser;
-use mapf_sat::cli::{self, FormulaArgs, InstanceArgs};
+use mapf_sat::cli::{self, InstanceArgs, IterationArgs};
 use mapf_sat::distances::Distances;
-use mapf_sat::encode::{self, Params};
-use mapf_sat::error::{exit, Error, Result};
+use mapf_sat::encode;
+use mapf_sat::error::{exit, Result};
 use mapf_sat::header;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -25,14 +25,8 @@ use std::process::ExitCode;
 struct Args {
     #[command(flatten)]
     instance: InstanceArgs,
-    /// Delta: extra steps over each agent's shortest path (the iteration number).
-    #[arg(long, short = 'd', default_value_t = 0, value_name = "D")]
-    delta: u32,
-    /// Makespan bound mu (default: mu0 + Delta).
-    #[arg(long, value_name = "MU")]
-    makespan: Option<u32>,
     #[command(flatten)]
-    formula: FormulaArgs,
+    iteration: IterationArgs,
     /// Output file (default: stdout). Written to a temporary file and renamed when complete.
     #[arg(long, short = 'o', value_name = "FILE")]
     output: Option<PathBuf>,
@@ -42,23 +36,10 @@ struct Args {
 }
 
 fn run(args: &Args) -> Result<u8> {
-    let (algorithm, eps) = args.formula.algorithm()?;
+    args.iteration.formula.algorithm()?;
     let instance = args.instance.load()?;
     let dist = Distances::new(&instance)?;
-    let mu = args.makespan.unwrap_or(dist.mu0() + args.delta);
-    if mu < dist.mu0() {
-        return Err(Error::Usage(format!("--makespan {mu} is below mu0 = {}: no plan fits", dist.mu0())));
-    }
-    let params = Params {
-        model: args.formula.model.model,
-        algorithm,
-        mu,
-        delta: args.delta,
-        delta_prime: algorithm.delta_prime(args.delta, dist.xi0(), eps),
-        amo: args.formula.amo,
-        one_position: args.formula.one_position,
-        cardinality: args.formula.cardinality,
-    };
+    let params = args.iteration.params(&dist)?;
     let enc = encode::encode(&instance, &dist, &params)?;
     let argv: Vec<String> = std::env::args().collect();
     let comments = header::comments("mapf-encode", &argv, &instance, &dist, &enc);

@@ -4,6 +4,8 @@
 use crate::algorithm::{Algorithm, Eps};
 use crate::amo::Amo;
 use crate::cardinality::Cardinality;
+use crate::distances::Distances;
+use crate::encode::Params;
 use crate::error::{exit, Error, Result};
 use crate::instance::{json, movingai, Instance};
 use crate::model::Model;
@@ -20,7 +22,7 @@ pub struct InstanceArgs {
     #[arg(long, value_name = "FILE", conflicts_with = "graph")]
     pub map: Option<PathBuf>,
     /// MovingAI .scen file; its first --agents rows are the agents.
-    #[arg(long, value_name = "FILE", required_unless_present = "graph")]
+    #[arg(long, value_name = "FILE")]
     pub scen: Option<PathBuf>,
     /// JSON graph instance ({"vertices", "edges", "agents"}) instead of a map and scen.
     #[arg(long, value_name = "FILE", conflicts_with = "scen")]
@@ -116,6 +118,44 @@ impl FormulaArgs {
             }
             (None, Some(_), true) => Err(Error::Usage("--eps contradicts --unbounded".into())),
         }
+    }
+}
+
+/// One formula's iteration: Delta and the horizon.
+#[derive(Debug, Clone, Args)]
+pub struct IterationArgs {
+    /// Delta: extra steps over each agent's shortest path (the iteration number).
+    #[arg(long, short = 'd', default_value_t = 0, value_name = "D")]
+    pub delta: u32,
+    /// Makespan bound mu (default: mu0 + Delta).
+    #[arg(long, value_name = "MU")]
+    pub makespan: Option<u32>,
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub formula: FormulaArgs,
+}
+
+impl IterationArgs {
+    /// Returns the encoder parameters these flags select for an instance with `dist`.
+    ///
+    /// # Errors
+    /// [`Error::Usage`] for contradicting flags or a makespan below mu0.
+    pub fn params(&self, dist: &Distances) -> Result<Params> {
+        let (algorithm, eps) = self.formula.algorithm()?;
+        let mu = self.makespan.unwrap_or(dist.mu0() + self.delta);
+        if mu < dist.mu0() {
+            return Err(Error::Usage(format!("--makespan {mu} is below mu0 = {}: no plan fits", dist.mu0())));
+        }
+        Ok(Params {
+            model: self.formula.model.model,
+            algorithm,
+            mu,
+            delta: self.delta,
+            delta_prime: algorithm.delta_prime(self.delta, dist.xi0(), eps),
+            amo: self.formula.amo,
+            one_position: self.formula.one_position,
+            cardinality: self.formula.cardinality,
+        })
     }
 }
 

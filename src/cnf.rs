@@ -4,6 +4,7 @@
 //! nothing per clause and writing is one pass. Literals are DIMACS integers: `v` or
 //! `-v` for variable `v >= 1`.
 
+use crate::instance::{expected, InputError};
 use std::io::{self, Write};
 
 /// A CNF formula: variables `1..=num_vars` and clauses over them.
@@ -129,6 +130,87 @@ impl Cnf {
     }
 }
 
+/// Reads DIMACS CNF text strictly; `path` names it in errors.
+///
+/// Policy: comment lines (`c ...`) only before the p-line; `p cnf V C` exactly once; then
+/// clauses as whitespace-separated literals each ended by `0` (a clause may span lines);
+/// every literal within 1..=V; exactly C clauses. A formula whose p-line disagrees with
+/// its body is refused, so a truncated file never reads as a smaller formula.
+///
+/// # Errors
+/// An [`InputError`] at the line of the first defect.
+pub fn parse_dimacs(text: &str, path: &str) -> Result<Cnf, InputError> {
+    let mut cnf = Cnf::new();
+    let mut header: Option<(u32, usize)> = None;
+    let mut open = false;
+    let mut last_line = 0;
+    for (i, raw) in text.lines().enumerate() {
+        let no = i + 1;
+        last_line = no;
+        let line = raw.strip_suffix('\r').unwrap_or(raw);
+        let Some((vars, count)) = header else {
+            if line.is_empty() || line == "c" || line.starts_with("c ") {
+                continue;
+            }
+            let f: Vec<&str> = line.split_whitespace().collect();
+            let parsed = match f.as_slice() {
+                ["p", "cnf", v, c] => v.parse::<u32>().ok().zip(c.parse::<usize>().ok()),
+                _ => None,
+            };
+            let (v, c) = parsed.filter(|&(v, _)| i32::try_from(v).is_ok()).ok_or_else(|| {
+                InputError::at(path, no, expected("comments then `p cnf VARIABLES CLAUSES`", line))
+            })?;
+            header = Some((v, c));
+            cnf.num_vars = v;
+            continue;
+        };
+        if line.starts_with('c') {
+            return Err(InputError::at(
+                path,
+                no,
+                expected("a clause (comments only before the p-line)", line),
+            ));
+        }
+        for tok in line.split_whitespace() {
+            let lit: i32 = tok.parse().ok().filter(|l: &i32| l.unsigned_abs() <= vars).ok_or_else(|| {
+                InputError::at(path, no, expected(&format!("a literal between -{vars} and {vars}"), tok))
+            })?;
+            cnf.lits.push(lit);
+            if lit == 0 {
+                cnf.num_clauses += 1;
+                if cnf.num_clauses > count {
+                    return Err(InputError::at(
+                        path,
+                        no,
+                        expected(&format!("only the {count} clauses of the p-line"), line),
+                    ));
+                }
+                open = false;
+            } else {
+                open = true;
+            }
+        }
+    }
+    let Some((_, count)) = header else {
+        return Err(InputError::at(path, last_line.max(1), expected("a `p cnf` line", "end of file")));
+    };
+    if open {
+        return Err(InputError::at(
+            path,
+            last_line,
+            expected("a final 0 ending the last clause", "end of file"),
+        ));
+    }
+    if cnf.num_clauses != count {
+        return Err(InputError::at(
+            path,
+            last_line.max(1),
+            expected(&format!("{count} clauses (the p-line)"), &format!("{} clauses", cnf.num_clauses)),
+        ));
+    }
+    Ok(cnf)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -145,5 +227,16 @@ mod tests {
         assert_eq!(String::from_utf8(out).unwrap(), "c hello\np cnf 2 2\n1 -2 0\n2 0\n");
         assert_eq!(cnf.first_falsified(&[false, true, true]), None);
         assert_eq!(cnf.first_falsified(&[false, false, false]), Some(1));
+    }
+
+    #[test]
+    fn reads_back_strictly() {
+        let cnf = parse_dimacs("c x\np cnf 2 2\n1 -2 0\n2\n0\n", "f.cnf").unwrap();
+        assert_eq!(cnf.clauses().collect::<Vec<_>>(), vec![&[1, -2][..], &[2][..]]);
+        let e = parse_dimacs("p cnf 2 3\n1 -2 0\n2 0\n", "f.cnf").unwrap_err();
+        assert_eq!(e.to_string(), "f.cnf:3: expected 3 clauses (the p-line), found \"2 clauses\"");
+        let e = parse_dimacs("p cnf 2 1\n1 3 0\n", "f.cnf").unwrap_err();
+        assert_eq!(e.to_string(), "f.cnf:2: expected a literal between -2 and 2, found \"3\"");
+        assert!(parse_dimacs("p cnf 2 1\n1 2\n", "f.cnf").is_err());
     }
 }

@@ -55,6 +55,9 @@ pub enum Error {
     /// A limit was reached before an answer.
     #[error("limit reached: {0}")]
     Limit(String),
+    /// A model that satisfies its formula but gives no plan (see [`crate::decode`]).
+    #[error("model gives no plan: {0}")]
+    Decode(#[from] crate::decode::DecodeError),
     /// A plan that breaks the rules of its instance (see [`crate::validate`]).
     #[error("invalid plan: {0}")]
     InvalidPlan(#[from] crate::validate::Violation),
@@ -68,6 +71,7 @@ impl Error {
             Error::Input(_) | Error::Io { .. } | Error::Usage(_) => exit::ERROR,
             Error::Unsolvable(_) | Error::InvalidPlan(_) => exit::NO,
             Error::Limit(_) => exit::LIMIT,
+            Error::Decode(_) => exit::SOLVER,
         }
     }
 

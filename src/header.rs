@@ -103,3 +103,106 @@ fn shell_quote(arg: &str) -> String {
         format!("'{}'", arg.replace('\'', r"'\''"))
     }
 }
+
+/// What `mapf-decode` needs from a formula's header comments.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Header {
+    /// The instance fingerprint.
+    pub fingerprint: String,
+    /// Number of agents.
+    pub agents: usize,
+    /// `instance map` path, if any.
+    pub map: Option<String>,
+    /// `instance scen` path, if any.
+    pub scen: Option<String>,
+    /// `instance graph` path, if any.
+    pub graph: Option<String>,
+    /// `param` lines, in order.
+    pub params: Vec<(String, String)>,
+    /// The variable map of the `layer` lines.
+    pub var_map: crate::decode::VarMap,
+}
+
+impl Header {
+    /// Returns the value of `param NAME`.
+    #[must_use]
+    pub fn param(&self, name: &str) -> Option<&str> {
+        self.params.iter().find(|(n, _)| n == name).map(|(_, v)| v.as_str())
+    }
+}
+
+/// Reads the header comments of a formula written by mapf-sat (the lines before the
+/// p-line); `path` names the file in errors.
+///
+/// # Errors
+/// An [`InputError`] at the first line that breaks the format, or when the file was not
+/// written by mapf-sat (no generator line, no fingerprint, no layers).
+pub fn parse(text: &str, path: &str) -> Result<Header, crate::instance::InputError> {
+    use crate::instance::{expected, InputError, InputErrorKind};
+    let mut h = Header::default();
+    let mut generator = false;
+    let err = |no: usize, what: &str, line: &str| InputError::at(path, no, expected(what, line));
+    for (i, raw) in text.lines().enumerate() {
+        let no = i + 1;
+        let line = raw.strip_suffix('\r').unwrap_or(raw);
+        if line.starts_with('p') {
+            break;
+        }
+        let Some(body) = line.strip_prefix("c ") else {
+            if line == "c" || line.is_empty() {
+                continue;
+            }
+            return Err(err(no, "a comment line `c ...` before the p-line", line));
+        };
+        let words: Vec<&str> = body.split(' ').collect();
+        match words.as_slice() {
+            ["mapf-sat", ..] => generator = true,
+            ["instance", "fingerprint", fp, "vertices", _, "edges", _, "agents", k] => {
+                h.fingerprint = (*fp).to_owned();
+                h.agents = k.parse().map_err(|_| err(no, "an agent count", k))?;
+            }
+            ["instance", "map", ..] => h.map = Some(body["instance map ".len()..].to_owned()),
+            ["instance", "scen", ..] => h.scen = Some(body["instance scen ".len()..].to_owned()),
+            ["instance", "graph", ..] => h.graph = Some(body["instance graph ".len()..].to_owned()),
+            ["param", name, value] => h.params.push(((*name).to_owned(), (*value).to_owned())),
+            ["layer", a, t, first, vertices @ ..] => {
+                let num = |s: &str| s.parse::<u32>().map_err(|_| err(no, "a number in the layer line", s));
+                let (a, t, first) = (num(a)? as usize, num(t)? as usize, num(first)?);
+                let vs = vertices.iter().map(|v| num(v)).collect::<Result<Vec<_>, _>>()?;
+                if a + 1 < h.var_map.layers.len() || a >= h.agents {
+                    let want = format!(
+                        "layers of agent {} or later, below {}",
+                        h.var_map.layers.len().saturating_sub(1),
+                        h.agents
+                    );
+                    return Err(err(no, &want, body));
+                }
+                // An agent without layer lines has an emptied MDD (the formula is UNSAT).
+                while h.var_map.layers.len() <= a {
+                    h.var_map.layers.push(Vec::new());
+                }
+                let layers = &mut h.var_map.layers[a];
+                if t != layers.len() || first == 0 || i32::try_from(first).is_err() {
+                    return Err(err(
+                        no,
+                        &format!("layer {} of agent {a} with a positive first variable", layers.len()),
+                        body,
+                    ));
+                }
+                layers.push((first as i32, vs));
+            }
+            _ => {}
+        }
+    }
+    if !generator || h.fingerprint.is_empty() {
+        return Err(InputError::file(
+            path,
+            InputErrorKind::Message(
+                "not a formula written by mapf-sat (no `c mapf-sat` generator or fingerprint line before the p-line)"
+                    .into(),
+            ),
+        ));
+    }
+    h.var_map.layers.resize(h.agents, Vec::new());
+    Ok(h)
+}
