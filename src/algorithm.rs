@@ -206,7 +206,6 @@ impl<'de> Deserialize<'de> for Eps {
     }
 }
 
-
 impl Eps {
     /// eps = 0.
     pub const ZERO: Eps = Eps { units: 0, scale: 0 };
