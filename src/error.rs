@@ -12,6 +12,7 @@
 //! A broken pipe on stdout is not an error: the reader has all it wanted, exit 0.
 
 use crate::instance::InputError;
+use crate::solver::SolverError;
 
 /// Exit codes, named once (see the module table).
 pub mod exit {
@@ -55,6 +56,9 @@ pub enum Error {
     /// A limit was reached before an answer.
     #[error("limit reached: {0}")]
     Limit(String),
+    /// The SAT solver gave no trustworthy answer (or reached its time limit).
+    #[error(transparent)]
+    Solver(#[from] SolverError),
 }
 
 impl Error {
@@ -65,6 +69,8 @@ impl Error {
             Error::Input(_) | Error::Io { .. } | Error::Usage(_) => exit::ERROR,
             Error::Unsolvable(_) => exit::NO,
             Error::Limit(_) => exit::LIMIT,
+            Error::Solver(e) if e.is_limit() => exit::LIMIT,
+            Error::Solver(_) => exit::SOLVER,
         }
     }
 

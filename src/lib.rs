@@ -25,3 +25,4 @@ pub use error::{Error, Result};
 pub use graph::{Graph, Vertex};
 pub use instance::{Agent, InputError, Instance};
 pub use model::Model;
+pub use solver::{from_spec, Answer, Embedded, External, Limits, Solve, SolverError};

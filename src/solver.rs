@@ -1,1 +1,0 @@
-//! SAT solvers: external processes and the embedded default, behind one interface.

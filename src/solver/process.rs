@@ -1,0 +1,239 @@
+//! The one code path for solver processes: spawn, feed, drain, limit, kill, reap.
+//!
+//! The child runs in its own process group. Its stdout is read whole and its stderr
+//! kept as a tail, each on its own thread, and the formula (when it goes through a pipe)
+//! is written on a third, so a chatty or slow child cannot deadlock the call. With a
+//! time limit the call waits on the wall clock (wait-timeout); at the limit the whole
+//! group gets SIGTERM, then SIGKILL after [`TERM_GRACE`]. Whichever way the call ends,
+//! the leader is reaped and the rest of its group killed before it returns (a guard
+//! does this on early returns too). On Linux the child also gets SIGTERM if the
+//! calling thread dies first (`PR_SET_PDEATHSIG`), so a killed `mapf-drive` leaves no
+//! solver running.
+//!
+//! Not handled: a grandchild that leaves the group (`setsid`) and keeps the pipes open
+//! makes the readers wait for it.
+
+use super::{Exit, SolverError};
+use crate::cnf::Cnf;
+use std::ffi::OsString;
+use std::io::{self, Read};
+use std::os::unix::process::CommandExt;
+use std::process::{Child, Command, Stdio};
+use std::thread;
+use std::time::Duration;
+use wait_timeout::ChildExt;
+
+/// How long a timed-out solver gets between SIGTERM and SIGKILL.
+pub const TERM_GRACE: Duration = Duration::from_secs(1);
+
+/// How much of stderr is kept: at most this many bytes...
+const TAIL_BYTES: usize = 4096;
+/// ...and this many lines.
+const TAIL_LINES: usize = 20;
+
+/// One solver run.
+pub(crate) struct Job<'a> {
+    /// The solver's name, for errors.
+    pub solver: &'a str,
+    /// The program to run.
+    pub program: &'a str,
+    /// Its arguments.
+    pub args: Vec<OsString>,
+    /// The formula to write to its stdin, with its header comments; `None` gives the
+    /// child an empty stdin.
+    pub stdin: Option<(&'a Cnf, &'a [String])>,
+    /// The wall-clock limit.
+    pub timeout: Option<Duration>,
+}
+
+/// How a run ended.
+pub(crate) struct Finished {
+    /// The exit status, or `None` if the time limit was reached and the group killed.
+    pub exit: Option<Exit>,
+    /// Everything the child printed on stdout.
+    pub stdout: String,
+    /// The last lines of its stderr.
+    pub stderr_tail: String,
+    /// Writing the formula to stdin failed (e.g. the child exited before reading it).
+    pub stdin_error: Option<io::Error>,
+}
+
+/// The spawned child and its process group; dropping it unreaped kills the group and
+/// reaps the leader.
+struct Group {
+    child: Child,
+    pgid: libc::pid_t,
+    reaped: bool,
+}
+
+impl Group {
+    /// Sends `signal` to every process in the group; a group that is gone is fine.
+    fn signal(&self, signal: libc::c_int) {
+        // SAFETY: kill(2) has no memory effects; a negative pid names the group that
+        // `process_group(0)` made with the leader's pid.
+        unsafe {
+            libc::kill(-self.pgid, signal);
+        }
+    }
+
+    /// Waits for the leader, killing the group at `timeout`; `None` if it was killed.
+    fn wait(&mut self, timeout: Option<Duration>) -> io::Result<Option<Exit>> {
+        let status = match timeout {
+            None => Some(self.child.wait()?),
+            Some(limit) => {
+                let status = self.child.wait_timeout(limit)?;
+                if status.is_none() {
+                    self.signal(libc::SIGTERM);
+                    if self.child.wait_timeout(TERM_GRACE)?.is_none() {
+                        self.signal(libc::SIGKILL);
+                        self.child.wait()?;
+                    }
+                }
+                status
+            }
+        };
+        self.reaped = true;
+        // Anything the leader left running in its group goes too. The group id stays
+        // reserved while any member lives, so this reaches only our processes.
+        self.signal(libc::SIGKILL);
+        Ok(status.map(Exit::from))
+    }
+}
+
+impl Drop for Group {
+    fn drop(&mut self) {
+        if !self.reaped {
+            self.signal(libc::SIGKILL);
+            let _ = self.child.wait();
+        }
+    }
+}
+
+/// Runs `job` to its end and returns what it printed and how it ended.
+///
+/// # Errors
+/// [`SolverError::NotFound`] or [`SolverError::Spawn`] if the program cannot start,
+/// [`SolverError::Io`] if waiting for it or reading its output fails.
+pub(crate) fn run(job: &Job<'_>) -> Result<Finished, SolverError> {
+    let mut command = Command::new(job.program);
+    command
+        .args(&job.args)
+        .stdin(if job.stdin.is_some() { Stdio::piped() } else { Stdio::null() })
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .process_group(0);
+    #[cfg(target_os = "linux")]
+    {
+        // SAFETY: getpid has no preconditions; the closure runs between fork and exec
+        // and calls only async-signal-safe functions (prctl, getppid, _exit).
+        unsafe {
+            let parent = libc::getpid();
+            command.pre_exec(move || {
+                if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM) != 0 {
+                    return Err(io::Error::last_os_error());
+                }
+                if libc::getppid() != parent {
+                    libc::_exit(1);
+                }
+                Ok(())
+            });
+        }
+    }
+    let mut child = command.spawn().map_err(|source| match source.kind() {
+        io::ErrorKind::NotFound => SolverError::NotFound { program: job.program.to_string() },
+        _ => SolverError::Spawn { program: job.program.to_string(), source },
+    })?;
+    let io_error = |what: &'static str| {
+        move |source| SolverError::Io { solver: job.solver.to_string(), what: what.to_string(), source }
+    };
+    let stdin = child.stdin.take();
+    let stdout = child.stdout.take();
+    let stderr = child.stderr.take();
+    let Ok(pgid) = libc::pid_t::try_from(child.id()) else {
+        let _ = child.kill();
+        let _ = child.wait();
+        return Err(io_error("process id")(io::Error::other("pid out of range")));
+    };
+    let group = Group { child, pgid, reaped: false };
+
+    thread::scope(|s| {
+        let writer = match (job.stdin, stdin) {
+            (Some((cnf, comments)), Some(mut pipe)) => {
+                Some(s.spawn(move || cnf.write_dimacs(comments, &mut pipe)))
+            }
+            _ => None,
+        };
+        let out = s.spawn(move || {
+            let mut bytes = Vec::new();
+            match stdout {
+                Some(mut pipe) => pipe.read_to_end(&mut bytes).map(|_| bytes),
+                None => Ok(bytes),
+            }
+        });
+        let err = s.spawn(move || stderr.map(tail).unwrap_or_default());
+
+        // `group` is dropped at the end of this closure, before the scope joins the
+        // threads, so an early return still kills the child and unblocks the readers.
+        let mut group = group;
+        let exit = group.wait(job.timeout).map_err(io_error("waiting for the solver"))?;
+        let stdout = match out.join() {
+            Ok(read) => read.map_err(io_error("reading the solver's stdout"))?,
+            Err(_) => {
+                return Err(io_error("reading the solver's stdout")(io::Error::other("reader panicked")))
+            }
+        };
+        let stderr_tail = err.join().unwrap_or_default();
+        let stdin_error = match writer.map(thread::ScopedJoinHandle::join) {
+            None | Some(Ok(Ok(()))) => None,
+            Some(Ok(Err(e))) => Some(e),
+            Some(Err(_)) => Some(io::Error::other("writer panicked")),
+        };
+        Ok(Finished { exit, stdout: String::from_utf8_lossy(&stdout).into_owned(), stderr_tail, stdin_error })
+    })
+}
+
+/// Returns the last [`TAIL_LINES`] lines (at most [`TAIL_BYTES`] bytes) of `reader`,
+/// reading it to its end.
+fn tail(mut reader: impl Read) -> String {
+    let mut kept = Vec::new();
+    let mut cut = false;
+    let mut buf = [0u8; 8192];
+    loop {
+        match reader.read(&mut buf) {
+            Ok(0) => break,
+            Ok(n) => {
+                kept.extend_from_slice(buf.get(..n).unwrap_or_default());
+                if kept.len() > 2 * TAIL_BYTES {
+                    kept.drain(..kept.len() - TAIL_BYTES);
+                    cut = true;
+                }
+            }
+            Err(e) if e.kind() == io::ErrorKind::Interrupted => {}
+            Err(_) => break,
+        }
+    }
+    if kept.len() > TAIL_BYTES {
+        kept.drain(..kept.len() - TAIL_BYTES);
+        cut = true;
+    }
+    let text = String::from_utf8_lossy(&kept);
+    let lines: Vec<&str> = text.trim_end().lines().collect();
+    let skip = lines.len().saturating_sub(TAIL_LINES);
+    let mut out = if cut || skip > 0 { String::from("...\n") } else { String::new() };
+    out.push_str(&lines.get(skip..).unwrap_or_default().join("\n"));
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tail_keeps_the_last_lines() {
+        let text: String = (1..=30).map(|i| format!("line {i}\n")).collect();
+        let t = tail(text.as_bytes());
+        assert!(t.starts_with("...\nline 11\n"), "{t}");
+        assert!(t.ends_with("line 30"));
+        assert_eq!(tail(&b"one\ntwo\n"[..]), "one\ntwo");
+    }
+}
