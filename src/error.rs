@@ -12,6 +12,7 @@
 //! A broken pipe on stdout is not an error: the reader has all it wanted, exit 0.
 
 use crate::instance::InputError;
+use crate::solver::SolverError;
 
 /// Exit codes, named once (see the module table).
 pub mod exit {
@@ -61,6 +62,9 @@ pub enum Error {
     /// A plan that breaks the rules of its instance (see [`crate::validate`]).
     #[error("invalid plan: {0}")]
     InvalidPlan(#[from] crate::validate::Violation),
+    /// The SAT solver gave no trustworthy answer (or reached its time limit).
+    #[error(transparent)]
+    Solver(#[from] SolverError),
 }
 
 impl Error {
@@ -72,6 +76,8 @@ impl Error {
             Error::Unsolvable(_) | Error::InvalidPlan(_) => exit::NO,
             Error::Limit(_) => exit::LIMIT,
             Error::Decode(_) => exit::SOLVER,
+            Error::Solver(e) if e.is_limit() => exit::LIMIT,
+            Error::Solver(_) => exit::SOLVER,
         }
     }
 

@@ -34,4 +34,5 @@ pub use graph::{Graph, Vertex};
 pub use instance::{Agent, InputError, Instance};
 pub use model::Model;
 pub use plan::Plan;
+pub use solver::{from_spec, Answer, Embedded, External, Limits, Solve, SolverError};
 pub use validate::Violation;
