@@ -25,6 +25,7 @@ pub mod instance;
 pub mod mdd;
 pub mod model;
 pub mod plan;
+pub mod search;
 pub mod solver;
 pub mod validate;
 

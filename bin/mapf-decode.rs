@@ -1,0 +1,182 @@
+//! # mapf-decode
+//!
+//! Turns a SAT solver's answer to a mapf-sat formula into a plan.
+
+use clap::Parser;
+use mapf_sat::cli::{self, InstanceArgs, IterationArgs};
+use mapf_sat::decode;
+use mapf_sat::decode::VarMap;
+use mapf_sat::distances::Distances;
+use mapf_sat::encode;
+use mapf_sat::error::{exit, Error, Result};
+use mapf_sat::instance::{json, movingai, InputError, InputErrorKind, Instance};
+use mapf_sat::plan::{Claims, Meta, Plan};
+use mapf_sat::solver::{check, output};
+use mapf_sat::{cnf, header, Model};
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// Read a SAT solver's answer to a formula written by mapf-encode and write the plan.
+///
+/// The formula is either a file written by mapf-encode (--cnf: its header names the
+/// instance and maps variables back to agents, vertices and times; --map/--scen/--graph,
+/// if given, must match its fingerprint) or rebuilt in memory from the same instance and
+/// iteration flags mapf-encode was given, so a pure pipe works:
+/// `mapf-encode ARGS | kissat | mapf-decode ARGS`.
+///
+/// The answer is the solver's stdout in the competition format (s and v lines, as
+/// kissat, cadical, picosat and cryptominisat5 print it) or a minisat result file
+/// (SAT then literals / UNSAT / INDET); the format is detected. The model is checked
+/// against every clause of the formula before a plan is written.
+///
+/// Exit codes: 0 plan written, 1 the solver said UNSATISFIABLE (no plan within the
+/// formula's bounds), 2 usage/input/I-O error or a model that does not fit the formula,
+/// 4 the solver gave no answer (UNKNOWN / INDET).
+#[derive(Parser, Debug)]
+#[command(name = "mapf-decode", version, about, long_about, max_term_width = 100)]
+struct Args {
+    /// The formula (DIMACS written by mapf-encode); without it the formula is rebuilt
+    /// from the instance and iteration flags.
+    #[arg(long, value_name = "FILE")]
+    cnf: Option<PathBuf>,
+    /// The solver's answer (default: stdin).
+    #[arg(value_name = "ANSWER", default_value = "-")]
+    answer: PathBuf,
+    #[command(flatten)]
+    instance: InstanceArgs,
+    #[command(flatten)]
+    iteration: IterationArgs,
+    /// Plan file (default: stdout). Written to a temporary file and renamed when complete.
+    #[arg(long, short = 'o', value_name = "FILE")]
+    output: Option<PathBuf>,
+}
+
+fn read(path: &Path) -> Result<String> {
+    let name = path.display().to_string();
+    let mut text = String::new();
+    if path.as_os_str() == "-" {
+        std::io::stdin().read_to_string(&mut text).map_err(|e| Error::io("<stdin>", e))?;
+    } else {
+        text = std::fs::read_to_string(path).map_err(|e| Error::io(name, e))?;
+    }
+    Ok(text)
+}
+
+/// Returns the instance the header names, looking its paths up as written and then
+/// relative to the formula's folder.
+fn instance_of(h: &header::Header, cnf_path: &Path) -> Result<Instance> {
+    let base = cnf_path.parent().unwrap_or(Path::new("."));
+    let locate = |p: &str| {
+        let p = PathBuf::from(p);
+        if p.exists() || p.is_absolute() {
+            p
+        } else {
+            base.join(p)
+        }
+    };
+    let k = Some(h.agents);
+    match (&h.graph, &h.scen) {
+        (Some(g), _) => Ok(json::load(&locate(g), k)?),
+        (None, Some(s)) => Ok(movingai::load(h.map.as_deref().map(locate).as_deref(), &locate(s), k)?),
+        (None, None) => Err(Error::Usage(format!(
+            "{}: the header names no instance file; give --scen/--map or --graph",
+            cnf_path.display()
+        ))),
+    }
+}
+
+/// The formula to decode against: its clauses, variable map, model and instance.
+struct Formula {
+    name: String,
+    cnf: mapf_sat::Cnf,
+    var_map: VarMap,
+    model: Option<Model>,
+    instance: Instance,
+}
+
+/// Reads the formula from `--cnf`, checking that a given instance is the header's.
+fn from_file(path: &Path, args: &InstanceArgs) -> Result<Formula> {
+    let name = path.display().to_string();
+    let text = read(path)?;
+    let h = header::parse(&text, &name)?;
+    let cnf = cnf::parse_dimacs(&text, &name)?;
+    let given = args.scen.is_some() || args.graph.is_some();
+    let instance = if given { args.load()? } else { instance_of(&h, path)? };
+    if instance.fingerprint() != h.fingerprint {
+        return Err(Error::Usage(format!(
+            "{name} was written for instance {}, but this instance is {}: refusing a model of another formula",
+            h.fingerprint,
+            instance.fingerprint()
+        )));
+    }
+    Ok(Formula {
+        name,
+        cnf,
+        var_map: h.var_map.clone(),
+        model: h.param("model").and_then(Model::from_name),
+        instance,
+    })
+}
+
+/// Rebuilds the formula mapf-encode writes for these flags.
+fn rebuilt(args: &Args) -> Result<Formula> {
+    let instance = args.instance.load()?;
+    let dist = Distances::new(&instance)?;
+    let params = args.iteration.params(&dist)?;
+    let enc = encode::encode(&instance, &dist, &params)?;
+    let var_map = VarMap::of(&enc);
+    Ok(Formula {
+        name: "the rebuilt formula".into(),
+        cnf: enc.cnf,
+        var_map,
+        model: Some(params.model),
+        instance,
+    })
+}
+
+fn run(args: &Args) -> Result<u8> {
+    let f = match &args.cnf {
+        Some(path) => from_file(path, &args.instance)?,
+        None => rebuilt(args)?,
+    };
+    let answer_name =
+        if args.answer.as_os_str() == "-" { "<stdin>".to_owned() } else { args.answer.display().to_string() };
+    let answer_text = read(&args.answer)?;
+    let bad_answer = |m: String| Error::Input(InputError::file(&answer_name, InputErrorKind::Message(m)));
+    let is_minisat =
+        answer_text.split_whitespace().next().is_some_and(|w| matches!(w, "SAT" | "UNSAT" | "INDET"));
+    let parsed = if is_minisat {
+        output::parse_minisat_result(&answer_text)
+    } else {
+        output::parse_competition(&answer_text)
+    };
+    let literals = match parsed.map_err(|e| bad_answer(e.to_string()))? {
+        output::Outcome::Sat(lits) => lits,
+        output::Outcome::Unsat => {
+            eprintln!("mapf-decode: UNSATISFIABLE: no plan within this formula's bounds");
+            return Ok(exit::NO);
+        }
+        output::Outcome::Unknown(said) => {
+            return Err(Error::Limit(format!("the solver gave no answer ({said})")))
+        }
+    };
+    let model =
+        check::model(&f.cnf, &literals).map_err(|e| bad_answer(format!("not a model of {}: {e}", f.name)))?;
+    let paths = decode::paths(&f.var_map, &f.instance.graph, &model)?;
+    let mut plan = Plan::new(paths);
+    plan.claims = Claims {
+        sum_of_costs: Some(plan.sum_of_costs()),
+        makespan: Some(plan.makespan()),
+        ..Claims::default()
+    };
+    plan.meta = Meta { model: f.model, ..Meta::default() };
+    let json = plan.to_json(&f.instance);
+    cli::write_output(args.output.as_deref(), |out| out.write_all(json.as_bytes()))?;
+    Ok(exit::OK)
+}
+
+fn main() -> ExitCode {
+    let args = Args::parse();
+    cli::finish("mapf-decode", run(&args))
+}

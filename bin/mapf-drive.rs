@@ -1,0 +1,148 @@
+//! # mapf-drive
+//!
+//! Runs the whole MDD-SAT search on one instance with one SAT solver and writes the plan.
+
+use clap::Parser;
+use mapf_sat::algorithm::Algorithm;
+use mapf_sat::cli::{self, FormulaArgs, InstanceArgs};
+use mapf_sat::error::{exit, Result};
+use mapf_sat::plan::{Claims, Meta, Plan};
+use mapf_sat::search::{self, progress, Config, Event, Guarantee};
+use mapf_sat::solver;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Duration;
+
+/// Find a plan for a MAPF instance with the MDD-SAT family and a SAT solver.
+///
+/// Iterates Delta = 0, 1, 2, ...: builds F(mu0 + Delta, Delta'), solves it and stops at
+/// the first SAT. optimal (MDD-SAT) proves the plan sum-of-costs optimal; bounded
+/// (eMDD-SAT, --eps) within (1 + eps) of the optimum; unbounded (uMDD-SAT) gives a valid
+/// plan and a proven lower bound; makespan proves the makespan optimal. Every model is
+/// checked against the formula before it is believed, and a solver that crashes, times
+/// out or prints garbage is reported as such, never as UNSAT.
+///
+/// Progress (one line per iteration) goes to stderr, the plan JSON to stdout or -o.
+///
+/// Exit codes: 0 plan found, 1 no plan exists, 2 usage/input/I-O error, 3 solver
+/// failed, 4 limit reached (--timeout, --solver-timeout, --max-delta).
+#[derive(Parser, Debug)]
+#[command(name = "mapf-drive", version, about, long_about, max_term_width = 100)]
+struct Args {
+    #[command(flatten)]
+    instance: InstanceArgs,
+    #[command(flatten)]
+    formula: FormulaArgs,
+    /// SAT solver: embedded (built in, the default), a preset (kissat, cadical, minisat,
+    /// picosat, cryptominisat5, glucose) or a command line, where {} stands for the
+    /// formula file (without {} the formula goes to the command's stdin).
+    #[arg(long, value_name = "SOLVER", default_value = solver::DEFAULT_SPEC)]
+    solver: String,
+    /// Wall-clock limit for the whole search, in seconds (0: none).
+    #[arg(long, value_name = "SECS", default_value_t = 300.0)]
+    timeout: f64,
+    /// Wall-clock limit for one solver call, in seconds (default: what is left of --timeout).
+    #[arg(long, value_name = "SECS")]
+    solver_timeout: Option<f64>,
+    /// Largest Delta to try before giving up.
+    #[arg(long, value_name = "D")]
+    max_delta: Option<u32>,
+    /// Plan file (default: stdout). Written to a temporary file and renamed when complete.
+    #[arg(long, short = 'o', value_name = "FILE")]
+    output: Option<PathBuf>,
+    /// No progress lines on stderr.
+    #[arg(long, short = 'q')]
+    quiet: bool,
+}
+
+fn seconds(flag: &str, s: f64) -> Result<Option<Duration>> {
+    match s {
+        0.0 => Ok(None),
+        s if s.is_finite() && s > 0.0 => Ok(Some(Duration::from_secs_f64(s))),
+        _ => Err(mapf_sat::Error::Usage(format!("{flag} must be a non-negative number of seconds, not {s}"))),
+    }
+}
+
+fn run(args: &Args) -> Result<u8> {
+    let (algorithm, eps) = args.formula.algorithm()?;
+    let instance = args.instance.load()?;
+    let mut solver = solver::from_spec(&args.solver)?;
+    let config = Config {
+        algorithm,
+        eps,
+        model: args.formula.model.model,
+        amo: args.formula.amo,
+        one_position: args.formula.one_position,
+        cardinality: args.formula.cardinality,
+        timeout: seconds("--timeout", args.timeout)?,
+        solver_timeout: match args.solver_timeout {
+            Some(s) => seconds("--solver-timeout", s)?,
+            None => None,
+        },
+        max_delta: args.max_delta,
+        command: std::env::args().collect(),
+    };
+    let quiet = args.quiet;
+    let mut ticker = None;
+    let outcome = search::run(&instance, &config, solver.as_mut(), |event| match event {
+        _ if quiet => {}
+        Event::Solving { delta, mu, encoding } => {
+            let label = format!("delta {delta:>3}  mu {mu:>4}  clauses {:>10}", encoding.cnf.num_clauses());
+            ticker = Some(progress::Ticker::start(label));
+        }
+        Event::Finished(it) => {
+            ticker = None;
+            eprintln!("{}", progress::line(it));
+        }
+    })?;
+    drop(ticker);
+    let mut plan = Plan::new(outcome.paths.clone());
+    plan.claims = Claims {
+        sum_of_costs: Some(outcome.sum_of_costs),
+        makespan: Some(outcome.makespan),
+        lower_bound: Some(outcome.lower_bound),
+        algorithm: Some(algorithm),
+        eps: (algorithm == Algorithm::Bounded).then_some(eps),
+    };
+    plan.meta = Meta {
+        model: Some(config.model),
+        solver: Some(solver.name()),
+        iterations: outcome.iterations.clone(),
+    };
+    let json = plan.to_json(&instance);
+    cli::write_output(args.output.as_deref(), |out| out.write_all(json.as_bytes()))?;
+    if !quiet {
+        eprintln!("{}", summary(&outcome));
+    }
+    Ok(exit::OK)
+}
+
+/// Returns the one-line result: cost, what was proven, and the guarantee.
+fn summary(o: &search::Outcome) -> String {
+    let (soc, lb) = (o.sum_of_costs, o.lower_bound);
+    let ratio = if lb == 0 { 1.0 } else { soc as f64 / lb as f64 };
+    let what = match o.guarantee {
+        Guarantee::Optimal => "proven optimal".to_owned(),
+        Guarantee::Factor(eps) => {
+            format!("ratio to lower bound {ratio:.4}, guaranteed <= {:.4}", 1.0 + eps.to_f64())
+        }
+        Guarantee::AtMost(bound) => {
+            format!("ratio to lower bound {ratio:.4}, guaranteed sum of costs <= {bound}")
+        }
+        Guarantee::MakespanOptimal => "makespan proven optimal".to_owned(),
+    };
+    let bound = match o.guarantee {
+        Guarantee::MakespanOptimal => format!("makespan lower bound {lb}"),
+        _ => format!("lower bound {lb}"),
+    };
+    format!(
+        "sum of costs {soc}, makespan {}, {bound} ({what}), {} iterations",
+        o.makespan,
+        o.iterations.len()
+    )
+}
+
+fn main() -> ExitCode {
+    let args = Args::parse();
+    cli::finish("mapf-drive", run(&args))
+}

@@ -1,0 +1,59 @@
+//! Progress on stderr: one line per iteration, and a live line while the solver runs
+//! when stderr is a terminal.
+
+use crate::plan::{Answer, Iteration};
+use std::io::{IsTerminal, Write};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+/// Returns the progress line of a finished iteration.
+#[must_use]
+pub fn line(it: &Iteration) -> String {
+    let dp = it.delta_prime.map_or("-".to_owned(), |k| k.to_string());
+    let answer = match it.answer {
+        Answer::Sat => "SAT",
+        Answer::Unsat => "UNSAT",
+    };
+    format!(
+        "delta {:>3}  mu {:>4}  delta' {:>4}  vars {:>9}  clauses {:>10}  encode {:>7.3}s  solve {:>8.3}s  {answer}",
+        it.delta, it.mu, dp, it.variables, it.clauses, it.encode_seconds, it.solve_seconds
+    )
+}
+
+/// A live "solving..." line that ticks until dropped; a no-op unless stderr is a terminal.
+pub struct Ticker {
+    stop: Arc<AtomicBool>,
+    handle: Option<JoinHandle<()>>,
+}
+
+impl Ticker {
+    /// Starts ticking with `label` if stderr is a terminal.
+    #[must_use]
+    pub fn start(label: String) -> Ticker {
+        let stop = Arc::new(AtomicBool::new(false));
+        let handle = std::io::stderr().is_terminal().then(|| {
+            let stop = Arc::clone(&stop);
+            std::thread::spawn(move || {
+                let t0 = Instant::now();
+                while !stop.load(Ordering::Relaxed) {
+                    eprint!("\r{label}  solving {:.1}s ", t0.elapsed().as_secs_f64());
+                    let _ = std::io::stderr().flush();
+                    std::thread::sleep(Duration::from_millis(200));
+                }
+                eprint!("\r\x1b[2K");
+            })
+        });
+        Ticker { stop, handle }
+    }
+}
+
+impl Drop for Ticker {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+        if let Some(h) = self.handle.take() {
+            let _ = h.join();
+        }
+    }
+}
