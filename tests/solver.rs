@@ -4,8 +4,9 @@
 //! captured outputs in `fixtures/solver-output/` (re-capture with its `capture.sh`).
 //!
 //! A test whose solver is missing fails when `CI=true` and is skipped with a note
-//! otherwise (see [`require_solver`]).
+//! otherwise (see `util::require_solver`).
 
+use crate::util::require_solver;
 use mapf_sat::error::{exit, Error};
 use mapf_sat::solver::output::{self, Outcome, OutputError};
 use mapf_sat::solver::{check, Answer, Embedded, Exit, External, Limits, Preset, Solve, SolverError};
@@ -14,20 +15,6 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 // ---- helpers -------------------------------------------------------------------
-
-/// Returns whether `program` is on PATH. When it is not, panics under `CI=true` (CI
-/// must install every solver: scripts/install-solvers.sh), and else prints a note.
-fn require_solver(program: &str) -> bool {
-    let found = std::env::var_os("PATH")
-        .is_some_and(|paths| std::env::split_paths(&paths).any(|d| d.join(program).is_file()));
-    if !found {
-        if std::env::var("CI").as_deref() == Ok("true") {
-            panic!("solver `{program}` is not installed, and CI=true: run scripts/install-solvers.sh");
-        }
-        eprintln!("note: solver `{program}` is not installed; skipping this test");
-    }
-    found
-}
 
 /// PHP(p, p-1): p pigeons in p-1 holes, unsatisfiable.
 fn php(p: u32) -> Cnf {
@@ -88,23 +75,7 @@ fn planted(vars: u32, clauses: usize, mut seed: u64) -> Cnf {
 /// Reads a DIMACS file of `fixtures/solver-output/inputs/`.
 fn read_dimacs(path: &Path) -> Cnf {
     let text = std::fs::read_to_string(path).unwrap();
-    let mut cnf = Cnf::new();
-    let mut clause = Vec::new();
-    for line in text.lines().filter(|l| !l.starts_with('c')) {
-        if let Some(p) = line.strip_prefix("p cnf ") {
-            cnf.fresh_block(p.split_whitespace().next().unwrap().parse().unwrap());
-            continue;
-        }
-        for lit in line.split_whitespace().map(|t| t.parse::<i32>().unwrap()) {
-            if lit == 0 {
-                cnf.add(&clause);
-                clause.clear();
-            } else {
-                clause.push(lit);
-            }
-        }
-    }
-    cnf
+    mapf_sat::cnf::parse_dimacs(&text, &path.display().to_string()).unwrap()
 }
 
 /// Asserts `answer` is a model of `cnf`, checked here without the library's checker.

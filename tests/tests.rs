@@ -6,6 +6,8 @@ mod util;
 mod reference;
 // bad_input: one fixture per input defect, messages snapshotted.
 mod bad_input;
+// drive: mapf-drive end to end and the Unix pipeline with real solvers.
+mod drive;
 // encode: snapshots and semantic checks of the formulas.
 mod encode;
 // encodings: truth tables of every at-most-one and cardinality encoding.

@@ -14,6 +14,9 @@ pub fn fixture(rel: &str) -> PathBuf {
 pub fn bin(name: &str) -> Command {
     let path = match name {
         "mapf-encode" => env!("CARGO_BIN_EXE_mapf-encode"),
+        "mapf-drive" => env!("CARGO_BIN_EXE_mapf-drive"),
+        "mapf-decode" => env!("CARGO_BIN_EXE_mapf-decode"),
+        "mapf-validate" => env!("CARGO_BIN_EXE_mapf-validate"),
         other => panic!("unknown binary {other}"),
     };
     let mut cmd = Command::new(path);
@@ -39,13 +42,8 @@ pub fn run(cmd: &mut Command, stdin: &[u8]) -> Output {
 /// Returns whether `solver` is on PATH. Under CI=true a missing solver fails the test
 /// (CI installs every solver); elsewhere the caller may skip, and a note is printed.
 pub fn require_solver(solver: &str) -> bool {
-    let found = Command::new("sh")
-        .arg("-c")
-        .arg(format!("command -v {solver}"))
-        .stdout(Stdio::null())
-        .status()
-        .map(|s| s.success())
-        .unwrap_or(false);
+    let found = std::env::var_os("PATH")
+        .is_some_and(|paths| std::env::split_paths(&paths).any(|d| d.join(solver).is_file()));
     if !found {
         assert!(
             std::env::var("CI").as_deref() != Ok("true"),

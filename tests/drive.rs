@@ -1,0 +1,288 @@
+//! drive: mapf-drive end to end (known optima with the embedded solver and every
+//! preset, the suboptimal algorithms' guarantees, exit codes), and the Unix pipeline
+//! mapf-encode | solver | mapf-decode | mapf-validate on real solver processes.
+
+use crate::util::{bin, require_solver, run};
+use mapf_sat::algorithm::{Algorithm, Eps};
+use mapf_sat::instance::movingai;
+use mapf_sat::search::{self, Config};
+use mapf_sat::{Embedded, Model};
+use serde_json::Value;
+
+/// Runs mapf-drive with `args` and returns (exit code, plan JSON, stderr).
+fn drive(args: &[&str]) -> (i32, Option<Value>, String) {
+    let out = run(bin("mapf-drive").args(args), b"");
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    let plan = serde_json::from_slice(&out.stdout).ok();
+    (out.status.code().unwrap_or(-1), plan, stderr)
+}
+
+/// Checks `plan` with mapf-validate for the instance `instance` names.
+fn validate(instance: &[&str], model: &str, plan: &Value) {
+    let text = serde_json::to_vec(plan).expect("json");
+    let out = run(bin("mapf-validate").args(instance).args(["--model", model, "-"]), &text);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "mapf-validate {instance:?}: {stdout}");
+}
+
+fn num(plan: &Value, key: &str) -> u64 {
+    plan[key].as_u64().unwrap_or_else(|| panic!("plan has no {key}: {plan}"))
+}
+
+/// (scen, K, model, known optimum, solver): the known optima of the encoder issue.
+const OPTIMA: &[(&str, usize, &str, u64, &str)] = &[
+    ("empty-8-8-random-1", 8, "standard", 45, "embedded"),
+    ("empty-8-8-random-1", 16, "standard", 81, "embedded"),
+    ("empty-8-8-random-1", 24, "standard", 123, "kissat"),
+    ("random-32-32-10-random-1", 10, "standard", 232, "embedded"),
+    ("random-32-32-10-random-1", 20, "standard", 474, "embedded"),
+    ("random-32-32-10-random-1", 30, "standard", 720, "embedded"),
+    ("random-32-32-10-random-1", 40, "standard", 940, "kissat"),
+    ("random-32-32-10-random-1", 50, "standard", 1118, "kissat"),
+    ("empty-8-8-random-1", 8, "pebble", 46, "embedded"),
+    ("empty-8-8-random-1", 16, "pebble", 89, "kissat"),
+    ("random-32-32-10-random-1", 10, "pebble", 233, "embedded"),
+    ("random-32-32-10-random-1", 20, "pebble", 476, "embedded"),
+    ("random-32-32-10-random-1", 30, "pebble", 722, "kissat"),
+];
+
+#[test]
+fn optimal_costs_equal_the_known_optima() {
+    for &(name, k, model, optimum, solver) in OPTIMA {
+        if solver != "embedded" && !require_solver(solver) {
+            continue;
+        }
+        let scen = format!("fixtures/{name}.scen");
+        let k = k.to_string();
+        let instance = ["--scen", scen.as_str(), "--agents", k.as_str()];
+        let (code, plan, stderr) =
+            drive(&[&instance[..], &["--model", model, "--solver", solver, "-q"]].concat());
+        assert_eq!(code, 0, "{name} K={k} {model}: {stderr}");
+        let plan = plan.expect("plan");
+        assert_eq!(num(&plan, "sum_of_costs"), optimum, "{name} K={k} {model}");
+        assert_eq!(num(&plan, "lower_bound"), optimum, "{name} K={k} {model}");
+        validate(&instance, model, &plan);
+    }
+}
+
+#[test]
+fn every_preset_finds_the_optimum() {
+    let instance = ["--scen", "fixtures/random-32-32-10-random-1.scen", "--agents", "20"];
+    for solver in ["kissat", "cadical", "minisat", "picosat", "cryptominisat5", "embedded", "kissat -q {}"] {
+        let program = solver.split(' ').next().unwrap_or(solver);
+        if program != "embedded" && !require_solver(program) {
+            continue;
+        }
+        let (code, plan, stderr) = drive(&[&instance[..], &["--solver", solver, "-q"]].concat());
+        assert_eq!(code, 0, "{solver}: {stderr}");
+        let plan = plan.expect("plan");
+        assert_eq!(num(&plan, "sum_of_costs"), 474, "{solver}");
+        // Delta = 0 was UNSAT, Delta = 1 SAT: both answers came from this solver.
+        let answers: Vec<&str> = plan["iterations"]
+            .as_array()
+            .expect("iterations")
+            .iter()
+            .map(|i| i["answer"].as_str().unwrap_or(""))
+            .collect();
+        assert_eq!(answers, ["UNSAT", "SAT"], "{solver}");
+        validate(&instance, "standard", &plan);
+    }
+}
+
+#[test]
+fn bounded_plans_are_within_the_factor() {
+    for (name, k, optimum, eps) in [
+        ("random-32-32-10-random-1", "30", 720u64, "0.01"),
+        ("empty-8-8-random-1", "16", 81, "0.1"),
+        ("empty-8-8-random-1", "24", 123, "0.05"),
+    ] {
+        let scen = format!("fixtures/{name}.scen");
+        let instance = ["--scen", scen.as_str(), "--agents", k];
+        let (code, plan, stderr) = drive(&[&instance[..], &["--eps", eps, "-q"]].concat());
+        assert_eq!(code, 0, "{name} K={k}: {stderr}");
+        let plan = plan.expect("plan");
+        let e: Eps = eps.parse().expect("eps");
+        let (soc, lb) = (num(&plan, "sum_of_costs"), num(&plan, "lower_bound"));
+        assert!(
+            lb <= optimum && optimum <= soc,
+            "{name} K={k}: lower bound {lb}, optimum {optimum}, cost {soc}"
+        );
+        assert!(e.allows(soc, optimum), "{name} K={k}: cost {soc} above (1 + {eps}) * {optimum}");
+        assert_eq!(plan["algorithm"], "bounded");
+        validate(&instance, "standard", &plan);
+    }
+}
+
+#[test]
+fn unbounded_plans_are_valid_with_a_true_lower_bound() {
+    for (name, k, optimum) in [("random-32-32-10-random-1", "30", 720u64), ("empty-8-8-random-1", "24", 123)]
+    {
+        let scen = format!("fixtures/{name}.scen");
+        let instance = ["--scen", scen.as_str(), "--agents", k];
+        let (code, plan, stderr) = drive(&[&instance[..], &["--unbounded", "-q"]].concat());
+        assert_eq!(code, 0, "{name} K={k}: {stderr}");
+        let plan = plan.expect("plan");
+        assert!(num(&plan, "lower_bound") <= optimum, "{name} K={k}");
+        assert!(num(&plan, "sum_of_costs") >= optimum, "{name} K={k}");
+        validate(&instance, "standard", &plan);
+    }
+}
+
+#[test]
+fn makespan_plans_have_the_reference_makespan() {
+    use crate::reference as r;
+    let mut checked = 0;
+    for t in r::random_instances(4242, 120) {
+        let Some((map, scen)) = r::to_movingai(&t) else { continue };
+        let instance = movingai::from_text(&map, "tiny.map", &scen, "tiny.scen", None).expect("instance");
+        for (m, model) in [(r::Model::Standard, Model::Standard), (r::Model::Pebble, Model::Pebble)] {
+            let config = Config {
+                algorithm: Algorithm::Makespan,
+                eps: Eps::ZERO,
+                model,
+                amo: Default::default(),
+                one_position: false,
+                cardinality: Default::default(),
+                timeout: None,
+                solver_timeout: None,
+                max_delta: Some(12),
+                command: vec!["test".into()],
+            };
+            let found = search::run(&instance, &config, &mut Embedded::new(), |_| {});
+            match r::optimal_makespan(&t, m) {
+                None => assert!(found.is_err(), "{t:?} {m:?}: plan for an unsolvable instance"),
+                Some(mk) => {
+                    let outcome = found.unwrap_or_else(|e| panic!("{t:?} {m:?}: {e}"));
+                    assert_eq!(outcome.makespan, mk, "{t:?} {m:?}");
+                    assert_eq!(outcome.lower_bound, mk, "{t:?} {m:?}");
+                    let plan: Vec<Vec<usize>> =
+                        outcome.paths.iter().map(|p| p.iter().map(|&v| v as usize).collect()).collect();
+                    let horizon = plan.iter().map(Vec::len).max().unwrap_or(1);
+                    let padded: Vec<Vec<usize>> = plan
+                        .into_iter()
+                        .map(|mut p| {
+                            let last = *p.last().expect("path");
+                            p.resize(horizon, last);
+                            p
+                        })
+                        .collect();
+                    r::check_plan(&t, m, &padded).unwrap_or_else(|e| panic!("{t:?} {m:?}: {e}"));
+                    checked += 1;
+                }
+            }
+        }
+    }
+    assert!(checked >= 40, "only {checked} makespan runs checked");
+    // And once through the binary.
+    let instance = ["--scen", "fixtures/tiny/pocket.scen"];
+    let (code, plan, stderr) = drive(&[&instance[..], &["--algorithm", "makespan", "-q"]].concat());
+    assert_eq!(code, 0, "{stderr}");
+    let plan = plan.expect("plan");
+    assert_eq!(num(&plan, "makespan"), 5);
+    validate(&instance, "standard", &plan);
+}
+
+#[test]
+fn embedded_solver_needs_nothing_on_path() {
+    let out = run(
+        bin("mapf-drive").env("PATH", "/nonexistent").args([
+            "--scen",
+            "fixtures/random-32-32-10-random-1.scen",
+            "--agents",
+            "10",
+        ]),
+        b"",
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    assert!(stderr.contains("sum of costs 232") && stderr.contains("proven optimal"), "{stderr}");
+}
+
+#[test]
+fn exit_codes_of_the_search() {
+    // A goal nobody can reach: no plan exists.
+    let (code, plan, stderr) = drive(&["--graph", "fixtures/bad/unreachable.json"]);
+    assert_eq!((code, plan.is_none()), (1, true), "{stderr}");
+    // Two agents swapping on one edge never fit: --max-delta is a limit, not an answer.
+    let (code, _, stderr) = drive(&["--graph", "fixtures/tiny/swap.json", "--max-delta", "3", "-q"]);
+    assert_eq!(code, 4, "{stderr}");
+    assert!(stderr.contains("limit reached"), "{stderr}");
+    // A solver that is not installed.
+    let (code, _, stderr) =
+        drive(&["--scen", "fixtures/tiny/pocket.scen", "--solver", "no-such-solver-here"]);
+    assert_eq!(code, 3, "{stderr}");
+    assert!(stderr.contains("not found"), "{stderr}");
+}
+
+/// Runs a shell pipeline from the crate root with the binaries on PATH.
+fn sh(script: &str) -> (i32, String, String) {
+    let dir = std::path::Path::new(env!("CARGO_BIN_EXE_mapf-drive")).parent().expect("bin dir").to_owned();
+    let path = format!("{}:{}", dir.display(), std::env::var("PATH").unwrap_or_default());
+    let out = run(
+        std::process::Command::new("bash")
+            .args(["-o", "pipefail", "-c", script])
+            .env("PATH", path)
+            .current_dir(env!("CARGO_MANIFEST_DIR")),
+        b"",
+    );
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn pipeline_with_kissat_and_cadical() {
+    let args = "--scen fixtures/random-32-32-10-random-1.scen --agents 20";
+    for solver in ["kissat", "cadical -q"] {
+        if !require_solver(solver.split(' ').next().unwrap_or(solver)) {
+            continue;
+        }
+        // SAT at the optimum: the pipe ends in a valid plan. `|| [ $? = 10 ]` keeps the
+        // solver's SAT exit code from failing the pipe.
+        let script = format!(
+            "mapf-encode {args} --delta 1 | {{ {solver}; [ $? = 10 ]; }} | mapf-decode {args} --delta 1 | mapf-validate {args} -"
+        );
+        let (code, stdout, stderr) = sh(&script);
+        assert_eq!(code, 0, "{script}: {stdout}{stderr}");
+        assert_eq!(stdout.trim(), "valid: 20 agents, sum of costs 474, makespan 53", "{script}");
+        // UNSAT below it: mapf-decode says so with exit 1.
+        let script = format!(
+            "mapf-encode {args} --delta 0 | {{ {solver}; [ $? = 20 ]; }} | mapf-decode {args} --delta 0"
+        );
+        let (code, _, stderr) = sh(&script);
+        assert_eq!(code, 1, "{script}: {stderr}");
+        assert!(stderr.contains("UNSATISFIABLE"), "{stderr}");
+    }
+}
+
+#[test]
+fn pipeline_on_files_with_minisat_and_kissat() {
+    if !require_solver("minisat") || !require_solver("kissat") {
+        return;
+    }
+    let dir = tempfile::tempdir().expect("tempdir");
+    let d = dir.path().display();
+    let args = "--scen fixtures/random-32-32-10-random-1.scen --agents 20";
+    let script = format!(
+        "set -e; mapf-encode {args} --delta 1 -o {d}/f.cnf
+         minisat -verb=0 {d}/f.cnf {d}/answer.txt > /dev/null || [ $? = 10 ]
+         mapf-decode --cnf {d}/f.cnf {d}/answer.txt -o {d}/plan.json
+         mapf-validate {args} {d}/plan.json
+         kissat -q {d}/f.cnf > {d}/kissat.txt || [ $? = 10 ]
+         mapf-decode --cnf {d}/f.cnf < {d}/kissat.txt | mapf-validate {args} -"
+    );
+    let (code, stdout, stderr) = sh(&script);
+    assert_eq!(code, 0, "{stdout}{stderr}");
+    assert_eq!(
+        stdout.lines().filter(|l| l.starts_with("valid: 20 agents, sum of costs 474")).count(),
+        2,
+        "{stdout}"
+    );
+    // A model of another instance's formula is refused.
+    let script = format!("mapf-decode --cnf {d}/f.cnf --scen fixtures/random-32-32-10-random-1.scen --agents 19 {d}/kissat.txt");
+    let (code, _, stderr) = sh(&script);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("refusing a model of another formula"), "{stderr}");
+}
