@@ -178,5 +178,6 @@ fn run(args: &Args) -> Result<u8> {
 
 fn main() -> ExitCode {
     let args = Args::parse();
+    mapf_sat::interrupt::install();
     cli::finish("mapf-decode", run(&args))
 }

@@ -144,5 +144,6 @@ fn summary(o: &search::Outcome) -> String {
 
 fn main() -> ExitCode {
     let args = Args::parse();
+    mapf_sat::interrupt::install();
     cli::finish("mapf-drive", run(&args))
 }

@@ -52,5 +52,6 @@ fn run(args: &Args) -> Result<u8> {
 
 fn main() -> ExitCode {
     let args = Args::parse();
+    mapf_sat::interrupt::install();
     cli::finish("mapf-encode", run(&args))
 }

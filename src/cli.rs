@@ -8,6 +8,7 @@ use crate::distances::Distances;
 use crate::encode::Params;
 use crate::error::{exit, Error, Result};
 use crate::instance::{json, movingai, Instance};
+use crate::interrupt::Guarded;
 use crate::model::Model;
 use clap::Args;
 use std::io::{self, BufWriter, Write};
@@ -62,6 +63,13 @@ pub fn finish(program: &str, result: Result<u8>) -> ExitCode {
     match result {
         Ok(code) => ExitCode::from(code),
         Err(e) if e.is_broken_pipe() => ExitCode::from(exit::OK),
+        // Whatever failed after SIGINT/SIGTERM failed because of it (a guarded write,
+        // a killed solver): report the signal.
+        Err(_) if crate::interrupt::pending().is_some() => {
+            let signal = crate::interrupt::pending().unwrap_or(libc::SIGTERM);
+            eprintln!("{program}: interrupted by {}; nothing written", crate::interrupt::name(signal));
+            ExitCode::from(Error::Interrupted(signal).exit_code())
+        }
         Err(e) => {
             eprintln!("{program}: error: {e}");
             ExitCode::from(e.exit_code())
@@ -171,7 +179,7 @@ pub fn write_output(path: Option<&Path>, write: impl FnOnce(&mut dyn Write) -> i
     match path.filter(|p| p.as_os_str() != "-") {
         None => {
             let stdout = io::stdout();
-            let mut out = BufWriter::with_capacity(1 << 16, stdout.lock());
+            let mut out = BufWriter::with_capacity(1 << 16, Guarded(stdout.lock()));
             write(&mut out).and_then(|()| out.flush()).map_err(|e| Error::io("<stdout>", e))
         }
         Some(p) => {
@@ -185,7 +193,7 @@ pub fn write_output(path: Option<&Path>, write: impl FnOnce(&mut dyn Write) -> i
                 .tempfile_in(dir)
                 .map_err(|e| Error::io(name.clone(), e))?;
             {
-                let mut out = BufWriter::with_capacity(1 << 16, tmp.as_file_mut());
+                let mut out = BufWriter::with_capacity(1 << 16, Guarded(tmp.as_file_mut()));
                 write(&mut out).and_then(|()| out.flush()).map_err(|e| Error::io(name.clone(), e))?;
             }
             tmp.persist(p).map_err(|e| Error::io(name, e.error))?;

@@ -56,6 +56,9 @@ pub enum Error {
     /// A limit was reached before an answer.
     #[error("limit reached: {0}")]
     Limit(String),
+    /// SIGINT or SIGTERM arrived; the work was stopped and cleaned up.
+    #[error("interrupted by {}", crate::interrupt::name(*.0))]
+    Interrupted(i32),
     /// A model that satisfies its formula but gives no plan (see [`crate::decode`]).
     #[error("model gives no plan: {0}")]
     Decode(#[from] crate::decode::DecodeError),
@@ -75,6 +78,10 @@ impl Error {
             Error::Input(_) | Error::Io { .. } | Error::Usage(_) => exit::ERROR,
             Error::Unsolvable(_) | Error::InvalidPlan(_) => exit::NO,
             Error::Limit(_) => exit::LIMIT,
+            Error::Interrupted(signal) => u8::try_from(128 + signal).unwrap_or(exit::ERROR),
+            Error::Solver(SolverError::Interrupted { signal, .. }) => {
+                u8::try_from(128 + signal).unwrap_or(exit::ERROR)
+            }
             Error::Decode(_) => exit::SOLVER,
             Error::Solver(e) if e.is_limit() => exit::LIMIT,
             Error::Solver(_) => exit::SOLVER,

@@ -22,6 +22,7 @@ pub mod error;
 pub mod graph;
 pub mod header;
 pub mod instance;
+pub mod interrupt;
 pub mod mdd;
 pub mod model;
 pub mod plan;

@@ -2,6 +2,8 @@
 
 // util: fixtures, solvers on PATH, running the binaries.
 mod util;
+// faults: a fake solver failing in every way, and SIGINT/SIGTERM.
+mod faults;
 // reference: an exhaustive joint-state MAPF solver sharing no code with the library.
 mod reference;
 // bad_input: one fixture per input defect, messages snapshotted.

@@ -126,6 +126,9 @@ pub fn run(
         if config.max_delta.is_some_and(|m| delta > m) {
             return Err(Error::Limit(format!("no plan up to --max-delta {}", delta - 1)));
         }
+        if let Some(signal) = crate::interrupt::pending() {
+            return Err(Error::Interrupted(signal));
+        }
         let t0 = Instant::now();
         let mu = mu0 + delta;
         let params = Params {

@@ -37,8 +37,11 @@ struct Deadline {
 
 impl Callbacks for Deadline {
     fn stop(&self) -> bool {
+        if crate::interrupt::pending().is_some() {
+            self.expired.set(true);
+        }
         let Some(at) = self.at else {
-            return false;
+            return self.expired.get();
         };
         if !self.expired.get() {
             let calls = self.calls.get().wrapping_add(1);
@@ -86,6 +89,9 @@ impl Solve for Embedded {
             return Ok(Answer::Unsat);
         }
         if result != lbool::TRUE {
+            if let Some(signal) = crate::interrupt::pending() {
+                return Err(SolverError::Interrupted { solver: self.name(), signal });
+            }
             return Err(match limits.timeout {
                 Some(limit) => SolverError::Timeout { solver: self.name(), limit },
                 None => SolverError::Unknown { solver: self.name(), said: "no answer".into() },

@@ -200,6 +200,15 @@ pub enum SolverError {
         /// The last lines of its stderr.
         stderr_tail: String,
     },
+    /// SIGINT or SIGTERM arrived while the solver ran; it was stopped (its process
+    /// group killed).
+    #[error("solver `{solver}` stopped: interrupted by {}", crate::interrupt::name(*.signal))]
+    Interrupted {
+        /// The solver.
+        solver: String,
+        /// The signal.
+        signal: i32,
+    },
     /// The wall-clock limit was reached; the process group was killed.
     #[error("solver `{solver}` reached the time limit of {} s", .limit.as_secs_f64())]
     Timeout {

@@ -232,6 +232,9 @@ impl External {
         let solver = self.name.clone();
         let stderr_tail = finished.stderr_tail;
         let Some(exit) = finished.exit else {
+            if let Some(signal) = crate::interrupt::pending() {
+                return Err(SolverError::Interrupted { solver, signal });
+            }
             return Err(SolverError::Timeout { solver, limit: limits.timeout.unwrap_or_default() });
         };
         let code = match exit {

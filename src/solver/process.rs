@@ -3,7 +3,8 @@
 //! The child runs in its own process group. Its stdout is read whole and its stderr
 //! kept as a tail, each on its own thread, and the formula (when it goes through a pipe)
 //! is written on a third, so a chatty or slow child cannot deadlock the call. With a
-//! time limit the call waits on the wall clock (wait-timeout); at the limit the whole
+//! time limit the call waits on the wall clock (wait-timeout), polling for SIGINT/SIGTERM
+//! ([`crate::interrupt`]); at the limit or on a signal the whole
 //! group gets SIGTERM, then SIGKILL after [`TERM_GRACE`]. Whichever way the call ends,
 //! the leader is reaped and the rest of its group killed before it returns (a guard
 //! does this on early returns too). On Linux the child also gets SIGTERM if the
@@ -15,16 +16,20 @@
 
 use super::{Exit, SolverError};
 use crate::cnf::Cnf;
+use crate::interrupt;
 use std::ffi::OsString;
 use std::io::{self, Read};
 use std::os::unix::process::CommandExt;
 use std::process::{Child, Command, Stdio};
 use std::thread;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 use wait_timeout::ChildExt;
 
 /// How long a timed-out solver gets between SIGTERM and SIGKILL.
 pub const TERM_GRACE: Duration = Duration::from_secs(1);
+
+/// How often a wait looks for a pending SIGINT/SIGTERM.
+const POLL: Duration = Duration::from_millis(50);
 
 /// How much of stderr is kept: at most this many bytes...
 const TAIL_BYTES: usize = 4096;
@@ -76,20 +81,25 @@ impl Group {
         }
     }
 
-    /// Waits for the leader, killing the group at `timeout`; `None` if it was killed.
+    /// Waits for the leader, killing the group at `timeout` or when SIGINT/SIGTERM
+    /// arrives (see [`crate::interrupt`]); `None` if it was killed.
     fn wait(&mut self, timeout: Option<Duration>) -> io::Result<Option<Exit>> {
-        let status = match timeout {
-            None => Some(self.child.wait()?),
-            Some(limit) => {
-                let status = self.child.wait_timeout(limit)?;
-                if status.is_none() {
-                    self.signal(libc::SIGTERM);
-                    if self.child.wait_timeout(TERM_GRACE)?.is_none() {
-                        self.signal(libc::SIGKILL);
-                        self.child.wait()?;
-                    }
+        let deadline = timeout.and_then(|t| Instant::now().checked_add(t));
+        let status = loop {
+            let slice = match deadline {
+                Some(at) => at.saturating_duration_since(Instant::now()).min(POLL),
+                None => POLL,
+            };
+            if let Some(status) = self.child.wait_timeout(slice)? {
+                break Some(status);
+            }
+            if interrupt::pending().is_some() || deadline.is_some_and(|at| Instant::now() >= at) {
+                self.signal(libc::SIGTERM);
+                if self.child.wait_timeout(TERM_GRACE)?.is_none() {
+                    self.signal(libc::SIGKILL);
+                    self.child.wait()?;
                 }
-                status
+                break None;
             }
         };
         self.reaped = true;

@@ -1,0 +1,68 @@
+//! SIGINT and SIGTERM: noted by a handler, acted on by the code that is running.
+//!
+//! After [`install`], a signal only sets a flag. The solver process runner polls it
+//! while it waits (and then kills the solver's process group), the embedded solver's
+//! stop callback checks it, the search checks it between iterations, and output
+//! writers check it between blocks; each unwinds with an error, so temp files are
+//! removed by their guards and no partial output is renamed into place. The binaries
+//! exit with 128 + the signal number (130 for SIGINT, 143 for SIGTERM).
+
+use std::sync::atomic::{AtomicI32, Ordering};
+
+static SIGNAL: AtomicI32 = AtomicI32::new(0);
+
+extern "C" fn note(signal: libc::c_int) {
+    SIGNAL.store(signal, Ordering::SeqCst);
+}
+
+/// Makes SIGINT and SIGTERM set the flag instead of ending the process.
+pub fn install() {
+    let handler: extern "C" fn(libc::c_int) = note;
+    for signal in [libc::SIGINT, libc::SIGTERM] {
+        // SAFETY: the handler only stores to an atomic, which is async-signal-safe;
+        // the sigaction struct is fully initialised before the call.
+        unsafe {
+            let mut action: libc::sigaction = std::mem::zeroed();
+            action.sa_sigaction = handler as libc::sighandler_t;
+            action.sa_flags = libc::SA_RESTART;
+            libc::sigemptyset(&mut action.sa_mask);
+            libc::sigaction(signal, &action, std::ptr::null_mut());
+        }
+    }
+}
+
+/// Returns the signal received since [`install`], if any.
+#[must_use]
+pub fn pending() -> Option<i32> {
+    match SIGNAL.load(Ordering::SeqCst) {
+        0 => None,
+        s => Some(s),
+    }
+}
+
+/// Returns the name of a signal number, for messages.
+#[must_use]
+pub fn name(signal: i32) -> &'static str {
+    match signal {
+        libc::SIGINT => "SIGINT",
+        libc::SIGTERM => "SIGTERM",
+        _ => "a signal",
+    }
+}
+
+/// A writer that fails with [`std::io::ErrorKind::Interrupted`]-free error once a
+/// signal is pending, so a long write stops and its temp file is dropped.
+pub struct Guarded<W>(pub W);
+
+impl<W: std::io::Write> std::io::Write for Guarded<W> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        match pending() {
+            Some(s) => Err(std::io::Error::other(format!("interrupted by {}", name(s)))),
+            None => self.0.write(buf),
+        }
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.0.flush()
+    }
+}

@@ -1,0 +1,177 @@
+//! faults: mapf-drive against a fake solver that fails in every way a real one can
+//! (fixtures/fake-solver), and against SIGINT/SIGTERM. Each case must be reported as
+//! what it is (never as UNSAT), a hang must be killed within the limit + 1 s, and no
+//! solver process and no temp file may survive.
+
+use crate::util::bin;
+use std::path::Path;
+use std::process::{Output, Stdio};
+use std::time::{Duration, Instant};
+
+const LIMIT: f64 = 2.0;
+
+/// Returns whether a live (non-zombie) process is left in process group `pgid`. A
+/// zombie counts as gone: it runs nothing, and whether one lingers depends on this
+/// machine's init reaping orphans, not on mapf-drive.
+fn group_alive(pgid: i32) -> bool {
+    // Let the kernel deliver the last SIGKILL before looking.
+    std::thread::sleep(Duration::from_millis(100));
+    let Ok(procs) = std::fs::read_dir("/proc") else { return false };
+    procs.filter_map(Result::ok).any(|p| {
+        let Ok(stat) = std::fs::read_to_string(p.path().join("stat")) else { return false };
+        // pid (comm) state ppid pgrp ...; comm may hold spaces, so split after the last ')'.
+        let Some((_, rest)) = stat.rsplit_once(')') else { return false };
+        let fields: Vec<&str> = rest.split_whitespace().collect();
+        fields.len() > 2 && fields[0] != "Z" && fields[2] == pgid.to_string()
+    })
+}
+
+fn read_pid(path: &Path) -> Option<i32> {
+    std::fs::read_to_string(path).ok()?.trim().parse().ok()
+}
+
+/// Runs mapf-drive on the pocket fixture with `solver`, TMPDIR in a fresh folder;
+/// returns the output, the elapsed time and the fake's process group.
+fn drive(solver: &str, envs: &[(&str, &str)]) -> (Output, Duration, Option<i32>) {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let pidfile = tmp.path().join("pid");
+    let solver_tmp = tmp.path().join("tmp");
+    std::fs::create_dir(&solver_tmp).expect("tmp");
+    let mut cmd = bin("mapf-drive");
+    cmd.args([
+        "--scen",
+        "fixtures/tiny/pocket.scen",
+        "--solver",
+        solver,
+        "--solver-timeout",
+        &LIMIT.to_string(),
+        "-q",
+    ])
+    .env("TMPDIR", &solver_tmp)
+    .env("FAKE_SOLVER_PIDFILE", &pidfile);
+    for (k, v) in envs {
+        cmd.env(k, v);
+    }
+    let t0 = Instant::now();
+    let out = cmd.stdin(Stdio::null()).output().expect("run mapf-drive");
+    let elapsed = t0.elapsed();
+    let leftovers: Vec<_> = std::fs::read_dir(&solver_tmp).expect("tmp").collect();
+    assert!(leftovers.is_empty(), "{solver}: temp files left: {leftovers:?}");
+    (out, elapsed, read_pid(&pidfile))
+}
+
+#[test]
+fn every_fault_is_reported_as_itself() {
+    // (mode, exit code, words the message must contain)
+    let cases: &[(&str, i32, &str)] = &[
+        ("segv", 3, "signal 11"),
+        ("hang", 4, "time limit"),
+        ("sleep", 4, "time limit"),
+        ("garbage", 3, "garbage"),
+        ("sat-no-v", 3, "without a complete model"),
+        ("wrong-model", 3, "wrong model"),
+        ("truncated-v", 3, "complete model"),
+        ("exit15", 3, "exit code 15"),
+        ("exit143", 3, "exit code 143"),
+        ("close-stdout", 3, "no status line"),
+        ("flood", 4, "without an answer"),
+    ];
+    for &(mode, code, words) in cases {
+        let (out, elapsed, pgid) = drive(&format!("fixtures/fake-solver {mode} {{}}"), &[]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(code), "{mode}: {stderr}");
+        assert!(stderr.contains(words), "{mode}: expected {words:?} in {stderr}");
+        assert!(!stderr.contains("UNSAT"), "{mode} reported as UNSAT: {stderr}");
+        assert!(out.stdout.is_empty(), "{mode}: a plan was written");
+        assert!(elapsed.as_secs_f64() < LIMIT + 1.5, "{mode} took {elapsed:?}");
+        let pgid = pgid.unwrap_or_else(|| panic!("{mode}: the fake never ran"));
+        assert!(!group_alive(pgid), "{mode}: solver processes survive in group {pgid}");
+    }
+}
+
+#[test]
+fn preset_conventions_apply_behind_a_preset_name() {
+    // cryptominisat5's exit 15 with `s INDETERMINATE` is its own time limit: a limit, not a failure.
+    let dir = tempfile::tempdir().expect("tempdir");
+    let fake = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/fake-solver");
+    std::os::unix::fs::symlink(&fake, dir.path().join("cryptominisat5")).expect("symlink");
+    let path = format!("{}:{}", dir.path().display(), std::env::var("PATH").unwrap_or_default());
+    let (out, _, _) = drive("cryptominisat5", &[("PATH", &path), ("FAKE_SOLVER_MODE", "exit15")]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(4), "{stderr}");
+    assert!(stderr.contains("INDETERMINATE"), "{stderr}");
+}
+
+/// Starts mapf-drive with a hanging fake, sends `signal` once the fake runs, and
+/// checks the exit code, the clean-up and that no plan file appeared.
+fn interrupt_with(signal: i32, code: i32) {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let pidfile = tmp.path().join("pid");
+    let solver_tmp = tmp.path().join("tmp");
+    std::fs::create_dir(&solver_tmp).expect("tmp");
+    let plan = tmp.path().join("plan.json");
+    let child = bin("mapf-drive")
+        .args(["--scen", "fixtures/tiny/pocket.scen", "--solver", "fixtures/fake-solver hang {}", "-o"])
+        .arg(&plan)
+        .env("TMPDIR", &solver_tmp)
+        .env("FAKE_SOLVER_PIDFILE", &pidfile)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    let t0 = Instant::now();
+    let pgid = loop {
+        if let Some(pid) = read_pid(&pidfile) {
+            break pid;
+        }
+        assert!(t0.elapsed() < Duration::from_secs(20), "the fake solver never started");
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    let pid = i32::try_from(child.id()).expect("pid");
+    // SAFETY: sending a signal to our own child.
+    unsafe { libc::kill(pid, signal) };
+    let t1 = Instant::now();
+    let out = child.wait_with_output().expect("wait");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(code), "{stderr}");
+    assert!(stderr.contains("interrupted"), "{stderr}");
+    assert!(t1.elapsed() < Duration::from_secs(3), "took {:?} to stop", t1.elapsed());
+    assert!(!group_alive(pgid), "the solver survived the interrupt");
+    assert!(!plan.exists(), "a plan file was written");
+    let left: Vec<_> =
+        std::fs::read_dir(tmp.path()).expect("dir").map(|e| e.expect("entry").file_name()).collect();
+    assert_eq!(left.len(), 2, "leftovers beside the plan: {left:?}"); // pid, tmp
+    assert_eq!(std::fs::read_dir(&solver_tmp).expect("tmp").count(), 0, "temp files left");
+}
+
+#[test]
+fn sigint_stops_the_solver_and_exits_130() {
+    interrupt_with(libc::SIGINT, 130);
+}
+
+#[test]
+fn sigterm_stops_the_solver_and_exits_143() {
+    interrupt_with(libc::SIGTERM, 143);
+}
+
+#[test]
+fn sigint_stops_the_embedded_solver() {
+    // A search the embedded solver needs many seconds for; SIGINT must end it at once.
+    let child = bin("mapf-drive")
+        .args(["--scen", "fixtures/random-32-32-10-random-1.scen", "--agents", "60"])
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    std::thread::sleep(Duration::from_millis(1500));
+    let pid = i32::try_from(child.id()).expect("pid");
+    // SAFETY: sending a signal to our own child.
+    unsafe { libc::kill(pid, libc::SIGINT) };
+    let t1 = Instant::now();
+    let out = child.wait_with_output().expect("wait");
+    assert_eq!(out.status.code(), Some(130), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(out.stdout.is_empty(), "a partial plan was written");
+    assert!(t1.elapsed() < Duration::from_secs(2), "took {:?}", t1.elapsed());
+}
