@@ -101,6 +101,17 @@ fn from_file(path: &Path, args: &InstanceArgs) -> Result<Formula> {
     let text = read(path)?;
     let h = header::parse(&text, &name)?;
     let cnf = cnf::parse_dimacs(&text, &name)?;
+    if h.family_totals != (u64::from(cnf.num_vars()), cnf.num_clauses() as u64) {
+        let (v, c) = h.family_totals;
+        return Err(Error::Input(InputError::file(
+            &name,
+            InputErrorKind::Message(format!(
+                "the header's families add up to {v} variables and {c} clauses, the body has {} and {}: not the formula mapf-encode wrote",
+                cnf.num_vars(),
+                cnf.num_clauses()
+            )),
+        )));
+    }
     let given = args.scen.is_some() || args.graph.is_some();
     let instance = if given { args.load()? } else { instance_of(&h, path)? };
     if instance.fingerprint() != h.fingerprint {
@@ -124,7 +135,7 @@ fn rebuilt(args: &Args) -> Result<Formula> {
     let instance = args.instance.load()?;
     let dist = Distances::new(&instance)?;
     let params = args.iteration.params(&dist)?;
-    let enc = encode::encode(&instance, &dist, &params)?;
+    let enc = encode::encode_at_most(&instance, &dist, &params, args.iteration.formula.max_clauses)?;
     let var_map = VarMap::of(&enc);
     Ok(Formula {
         name: "the rebuilt formula".into(),

@@ -80,6 +80,7 @@ fn run(args: &Args) -> Result<u8> {
             None => None,
         },
         max_delta: args.max_delta,
+        max_clauses: args.formula.max_clauses,
         command: std::env::args().collect(),
     };
     let quiet = args.quiet;

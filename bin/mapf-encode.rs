@@ -40,7 +40,7 @@ fn run(args: &Args) -> Result<u8> {
     let instance = args.instance.load()?;
     let dist = Distances::new(&instance)?;
     let params = args.iteration.params(&dist)?;
-    let enc = encode::encode(&instance, &dist, &params)?;
+    let enc = encode::encode_at_most(&instance, &dist, &params, args.iteration.formula.max_clauses)?;
     let argv: Vec<String> = std::env::args().collect();
     let comments = header::comments("mapf-encode", &argv, &instance, &dist, &enc);
     cli::write_output(args.output.as_deref(), |out| enc.cnf.write_dimacs(&comments, out))?;

@@ -104,6 +104,10 @@ pub struct FormulaArgs {
     /// Cardinality encoding of the cost bound.
     #[arg(long, value_enum, default_value_t = Cardinality::Seqcounter)]
     pub cardinality: Cardinality,
+    /// Refuse, before building it, a formula that could have more clauses than this
+    /// (the default needs about 4 GB).
+    #[arg(long, value_name = "N", default_value_t = crate::encode::DEFAULT_MAX_CLAUSES)]
+    pub max_clauses: u64,
 }
 
 impl FormulaArgs {

@@ -121,6 +121,8 @@ pub struct Header {
     pub params: Vec<(String, String)>,
     /// The variable map of the `layer` lines.
     pub var_map: crate::decode::VarMap,
+    /// Variables and clauses of the `family` lines, summed.
+    pub family_totals: (u64, u64),
 }
 
 impl Header {
@@ -165,6 +167,11 @@ pub fn parse(text: &str, path: &str) -> Result<Header, crate::instance::InputErr
             ["instance", "scen", ..] => h.scen = Some(body["instance scen ".len()..].to_owned()),
             ["instance", "graph", ..] => h.graph = Some(body["instance graph ".len()..].to_owned()),
             ["param", name, value] => h.params.push(((*name).to_owned(), (*value).to_owned())),
+            ["family", _, "vars", v, "clauses", c] => {
+                let num = |s: &str| s.parse::<u64>().map_err(|_| err(no, "a count in the family line", s));
+                h.family_totals.0 += num(v)?;
+                h.family_totals.1 += num(c)?;
+            }
             ["layer", a, t, first, vertices @ ..] => {
                 let num = |s: &str| s.parse::<u32>().map_err(|_| err(no, "a number in the layer line", s));
                 let (a, t, first) = (num(a)? as usize, num(t)? as usize, num(first)?);

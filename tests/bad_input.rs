@@ -37,6 +37,7 @@ const CASES: &[(&[&str], i32)] = &[
     (&["--graph", "fixtures/bad/self-loop.json"], 2),
     (&["--graph", "fixtures/bad/duplicate-goal.json"], 2),
     (&["--graph", "fixtures/bad/unreachable.json"], 1),
+    (&["--scen", "fixtures/random-32-32-10-random-1.scen", "--agents", "20", "--max-clauses", "1000"], 4),
     (&["--graph", "fixtures/bad/syntax.json", "--scen", "fixtures/bad/two-agents.scen"], 2),
 ];
 

@@ -146,6 +146,7 @@ fn makespan_plans_have_the_reference_makespan() {
                 timeout: None,
                 solver_timeout: None,
                 max_delta: Some(12),
+                max_clauses: mapf_sat::encode::DEFAULT_MAX_CLAUSES,
                 command: vec!["test".into()],
             };
             let found = search::run(&instance, &config, &mut Embedded::new(), |_| {});
@@ -285,4 +286,34 @@ fn pipeline_on_files_with_minisat_and_kissat() {
     let (code, _, stderr) = sh(&script);
     assert_eq!(code, 2, "{stderr}");
     assert!(stderr.contains("refusing a model of another formula"), "{stderr}");
+}
+
+#[test]
+fn decode_refuses_what_does_not_belong() {
+    if !require_solver("kissat") {
+        return;
+    }
+    let dir = tempfile::tempdir().expect("tempdir");
+    let d = dir.path().display();
+    let args = "--scen fixtures/random-32-32-10-random-1.scen --agents 20";
+    let (code, _, stderr) = sh(&format!(
+        "set -e; mapf-encode {args} --delta 1 -o {d}/f.cnf; mapf-encode {args} --delta 0 -o {d}/g.cnf
+         kissat -q {d}/f.cnf > {d}/f.ans || [ $? = 10 ]
+         # The same formula minus its last clause, with a p-line that agrees.
+         head -n -1 {d}/f.cnf | awk '/^p cnf/ {{ $4 = $4 - 1 }} {{ print }}' > {d}/cut.cnf"
+    ));
+    assert_eq!(code, 0, "{stderr}");
+    // A model of Delta = 1's formula is no model of Delta = 0's.
+    let (code, _, stderr) = sh(&format!("mapf-decode --cnf {d}/g.cnf {d}/f.ans"));
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("not a model of"), "{stderr}");
+    // A body that disagrees with its header.
+    let (code, _, stderr) = sh(&format!("mapf-decode --cnf {d}/cut.cnf {d}/f.ans"));
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("the header's families add up to"), "{stderr}");
+    // A truncated formula (p-line and body disagree).
+    let (code, _, stderr) =
+        sh(&format!("head -c 20000 {d}/f.cnf > {d}/t.cnf; mapf-decode --cnf {d}/t.cnf {d}/f.ans"));
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("t.cnf:"), "{stderr}");
 }

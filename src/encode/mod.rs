@@ -215,6 +215,43 @@ fn settle(instance: &Instance, params: &Params, mdds: &mut [Mdd]) -> usize {
     removed
 }
 
+/// The default cap on formula size: about 4 GB of memory for clauses and their DIMACS.
+pub const DEFAULT_MAX_CLAUSES: u64 = 200_000_000;
+
+/// Returns an estimate of the clauses [`encode_mdds`] writes for `mdds`, from node
+/// counts alone (no clause is built): 4 per node (successor, and up to about one each
+/// for vertex conflicts, swaps or following, and cost marks; 1.1 to 3.5 were measured
+/// on MovingAI instances), 2 more per node with one_position, plus the endpoints and
+/// the cardinality encoding's worst case.
+#[must_use]
+pub fn clause_estimate(mdds: &[Mdd], params: &Params) -> u64 {
+    let nodes: u64 = mdds.iter().map(|m| m.num_nodes() as u64).sum();
+    let per_node = if params.one_position { 6 } else { 4 };
+    let agents = mdds.len() as u64;
+    let cost_vars = agents * u64::from(params.delta);
+    let card = params.delta_prime.map_or(0, |k| {
+        let k = k.min(cost_vars);
+        (2 * cost_vars * k + cost_vars).max(agents * (k + 1) * (k + 1))
+    });
+    nodes * per_node + 2 * agents + card
+}
+
+/// Returns an error when [`clause_estimate`] exceeds `max`.
+///
+/// # Errors
+/// [`Error::Limit`] with the estimate.
+pub fn check_size(mdds: &[Mdd], params: &Params, max: u64) -> Result<()> {
+    let estimate = clause_estimate(mdds, params);
+    if estimate > max {
+        let nodes: usize = mdds.iter().map(Mdd::num_nodes).sum();
+        return Err(Error::Limit(format!(
+            "the formula for Delta = {} would have about {estimate} clauses ({nodes} MDD nodes), above --max-clauses {max}",
+            params.delta
+        )));
+    }
+    Ok(())
+}
+
 /// Returns F(mu, Delta') for `instance` under `params`.
 ///
 /// # Guarantees
@@ -225,7 +262,22 @@ fn settle(instance: &Instance, params: &Params, mdds: &mut [Mdd]) -> usize {
 /// # Errors
 /// As [`build_mdds`].
 pub fn encode(instance: &Instance, dist: &Distances, params: &Params) -> Result<Encoding> {
+    encode_at_most(instance, dist, params, u64::MAX)
+}
+
+/// As [`encode`], but fails before building any clause when the formula could exceed
+/// `max_clauses` ([`check_size`]).
+///
+/// # Errors
+/// As [`build_mdds`] and [`check_size`].
+pub fn encode_at_most(
+    instance: &Instance,
+    dist: &Distances,
+    params: &Params,
+    max_clauses: u64,
+) -> Result<Encoding> {
     let mdds = build_mdds(instance, dist, params)?;
+    check_size(&mdds, params, max_clauses)?;
     Ok(encode_mdds(instance, dist, params, mdds))
 }
 

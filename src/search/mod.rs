@@ -45,6 +45,8 @@ pub struct Config {
     pub solver_timeout: Option<Duration>,
     /// Largest Delta to try.
     pub max_delta: Option<u32>,
+    /// Largest formula to build ([`encode::check_size`]).
+    pub max_clauses: u64,
     /// The command line, for the formulas' headers.
     pub command: Vec<String>,
 }
@@ -141,7 +143,7 @@ pub fn run(
             one_position: config.one_position,
             cardinality: config.cardinality,
         };
-        let enc = encode::encode(instance, &dist, &params)?;
+        let enc = encode::encode_at_most(instance, &dist, &params, config.max_clauses)?;
         let comments = header::comments("mapf-drive", &config.command, instance, &dist, &enc);
         let encode_seconds = t0.elapsed().as_secs_f64();
         let remaining = config.timeout.map(|t| t.saturating_sub(started.elapsed()));
