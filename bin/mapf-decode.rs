@@ -32,7 +32,7 @@ use std::process::ExitCode;
 ///
 /// Exit codes: 0 plan written, 1 the solver said UNSATISFIABLE (no plan within the
 /// formula's bounds), 2 usage/input/I-O error or a model that does not fit the formula,
-/// 4 the solver gave no answer (UNKNOWN / INDET).
+/// 4 the solver gave no answer (UNKNOWN / INDET), 130/143 interrupted.
 #[derive(Parser, Debug)]
 #[command(name = "mapf-decode", version, about, long_about, max_term_width = 100)]
 struct Args {

@@ -25,7 +25,8 @@ use std::time::Duration;
 /// Progress (one line per iteration) goes to stderr, the plan JSON to stdout or -o.
 ///
 /// Exit codes: 0 plan found, 1 no plan exists, 2 usage/input/I-O error, 3 solver
-/// failed, 4 limit reached (--timeout, --solver-timeout, --max-delta).
+/// failed, 4 limit reached (--timeout, --solver-timeout, --max-delta, --max-clauses),
+/// 130/143 interrupted by SIGINT/SIGTERM (the solver is killed, nothing is written).
 #[derive(Parser, Debug)]
 #[command(name = "mapf-drive", version, about, long_about, max_term_width = 100)]
 struct Args {

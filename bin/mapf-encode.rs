@@ -19,7 +19,7 @@ use std::process::ExitCode;
 /// parameter and the variable map that mapf-decode reads back.
 ///
 /// Exit codes: 0 written, 1 no plan exists (a goal is unreachable), 2 usage, input or
-/// I/O error.
+/// I/O error, 4 above --max-clauses, 130/143 interrupted (no output file is left).
 #[derive(Parser, Debug)]
 #[command(name = "mapf-encode", version, about, long_about, max_term_width = 100)]
 struct Args {

@@ -4,6 +4,8 @@
 mod util;
 // faults: a fake solver failing in every way, and SIGINT/SIGTERM.
 mod faults;
+// help: every binary's --help, snapshotted.
+mod help;
 // reference: an exhaustive joint-state MAPF solver sharing no code with the library.
 mod reference;
 // bad_input: one fixture per input defect, messages snapshotted.
