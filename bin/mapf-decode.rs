@@ -3,7 +3,7 @@
 //! Turns a SAT solver's answer to a mapf-sat formula into a plan.
 
 use clap::Parser;
-use mapf_sat::cli::{self, InstanceArgs, IterationArgs};
+use mapf_sat::cli::{self, InstanceArgs, IterationArgs, OutputArgs};
 use mapf_sat::decode;
 use mapf_sat::decode::VarMap;
 use mapf_sat::distances::Distances;
@@ -47,9 +47,8 @@ struct Args {
     instance: InstanceArgs,
     #[command(flatten)]
     iteration: IterationArgs,
-    /// Plan file (default: stdout). Written to a temporary file and renamed when complete.
-    #[arg(long, short = 'o', value_name = "FILE")]
-    output: Option<PathBuf>,
+    #[command(flatten)]
+    output: OutputArgs,
 }
 
 fn read(path: &Path) -> Result<String> {
@@ -183,7 +182,7 @@ fn run(args: &Args) -> Result<u8> {
     };
     plan.meta = Meta { model: f.model, ..Meta::default() };
     let json = plan.to_json(&f.instance);
-    cli::write_output(args.output.as_deref(), |out| out.write_all(json.as_bytes()))?;
+    args.output.write(|out| out.write_all(json.as_bytes()))?;
     Ok(exit::OK)
 }
 

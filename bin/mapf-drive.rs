@@ -4,12 +4,11 @@
 
 use clap::Parser;
 use mapf_sat::algorithm::Algorithm;
-use mapf_sat::cli::{self, FormulaArgs, InstanceArgs};
+use mapf_sat::cli::{self, FormulaArgs, InstanceArgs, OutputArgs};
 use mapf_sat::error::{exit, Result};
 use mapf_sat::plan::{Claims, Meta, Plan};
 use mapf_sat::search::{self, progress, Config, Event, Guarantee};
 use mapf_sat::solver;
-use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
 
@@ -48,9 +47,8 @@ struct Args {
     /// Largest Delta to try before giving up.
     #[arg(long, value_name = "D")]
     max_delta: Option<u32>,
-    /// Plan file (default: stdout). Written to a temporary file and renamed when complete.
-    #[arg(long, short = 'o', value_name = "FILE")]
-    output: Option<PathBuf>,
+    #[command(flatten)]
+    output: OutputArgs,
     /// No progress lines on stderr.
     #[arg(long, short = 'q')]
     quiet: bool,
@@ -112,7 +110,7 @@ fn run(args: &Args) -> Result<u8> {
         iterations: outcome.iterations.clone(),
     };
     let json = plan.to_json(&instance);
-    cli::write_output(args.output.as_deref(), |out| out.write_all(json.as_bytes()))?;
+    args.output.write(|out| out.write_all(json.as_bytes()))?;
     if !quiet {
         eprintln!("{}", summary(&outcome));
     }

@@ -3,12 +3,11 @@
 //! Writes the MDD-SAT formula F(mu, Delta') of one instance and one Delta as DIMACS CNF.
 
 use clap::Parser;
-use mapf_sat::cli::{self, InstanceArgs, IterationArgs};
+use mapf_sat::cli::{self, InstanceArgs, IterationArgs, OutputArgs};
 use mapf_sat::distances::Distances;
 use mapf_sat::encode;
 use mapf_sat::error::{exit, Result};
 use mapf_sat::header;
-use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// Write the MDD-SAT formula F(mu, Delta') of a MAPF instance as DIMACS CNF.
@@ -27,9 +26,8 @@ struct Args {
     instance: InstanceArgs,
     #[command(flatten)]
     iteration: IterationArgs,
-    /// Output file (default: stdout). Written to a temporary file and renamed when complete.
-    #[arg(long, short = 'o', value_name = "FILE")]
-    output: Option<PathBuf>,
+    #[command(flatten)]
+    output: OutputArgs,
     /// Print variables and clauses per clause family to stderr.
     #[arg(long)]
     stats: bool,
@@ -43,7 +41,7 @@ fn run(args: &Args) -> Result<u8> {
     let enc = encode::encode_at_most(&instance, &dist, &params, args.iteration.formula.max_clauses)?;
     let argv: Vec<String> = std::env::args().collect();
     let comments = header::comments("mapf-encode", &argv, &instance, &dist, &enc);
-    cli::write_output(args.output.as_deref(), |out| enc.cnf.write_dimacs(&comments, out))?;
+    args.output.write(|out| enc.cnf.write_dimacs(&comments, out))?;
     if args.stats {
         eprint!("{}", encode::stats_table(&enc));
     }

@@ -133,6 +133,25 @@ impl FormulaArgs {
     }
 }
 
+/// Where a binary's result goes.
+#[derive(Debug, Clone, Args)]
+pub struct OutputArgs {
+    /// Output file (default: stdout). Written to a temporary file beside it and renamed
+    /// when complete.
+    #[arg(long, short = 'o', value_name = "FILE")]
+    pub output: Option<PathBuf>,
+}
+
+impl OutputArgs {
+    /// Writes the result through `write` ([`write_output`]).
+    ///
+    /// # Errors
+    /// As [`write_output`].
+    pub fn write(&self, write: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> Result<()> {
+        write_output(self.output.as_deref(), write)
+    }
+}
+
 /// One formula's iteration: Delta and the horizon.
 #[derive(Debug, Clone, Args)]
 pub struct IterationArgs {

@@ -511,3 +511,12 @@ mod tests {
         assert_eq!((off.agent, off.time, off.place.as_str()), (1, 1, "(8,8)"));
     }
 }
+
+/// The 4x3 grid with one wall and two agents that the readers' unit tests share.
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+pub(crate) fn test_grid() -> Instance {
+    const MAP: &str = "type octile\nheight 3\nwidth 4\nmap\n....\n.@..\n....\n";
+    const SCEN: &str = "version 1\n0\tm.map\t4\t3\t0\t0\t3\t0\t3\n0\tm.map\t4\t3\t0\t2\t3\t2\t3\n";
+    crate::instance::movingai::from_text(MAP, "m.map", SCEN, "s.scen", None).unwrap()
+}

@@ -286,15 +286,10 @@ impl<'a> Cursor<'a> {
 #[allow(clippy::unwrap_used, clippy::expect_used)]
 mod tests {
     use super::*;
-    use crate::instance::{json as graph_json, movingai};
+    use crate::instance::json as graph_json;
     use crate::plan::OffGraphWhy;
 
-    const MAP: &str = "type octile\nheight 3\nwidth 4\nmap\n....\n.@..\n....\n";
-    const SCEN: &str = "version 1\n0\tm.map\t4\t3\t0\t0\t3\t0\t3\n0\tm.map\t4\t3\t0\t2\t3\t2\t3\n";
-
-    fn grid() -> Instance {
-        movingai::from_text(MAP, "m.map", SCEN, "s.scen", None).unwrap()
-    }
+    use crate::plan::test_grid as grid;
 
     #[test]
     fn eecbs_cells_are_row_first() {
