@@ -437,6 +437,15 @@ pub(crate) fn assemble(places: Vec<Vec<Place>>, claims: Claims, meta: Meta) -> P
     PlanFile { plan, off_graph }
 }
 
+/// The 4x3 grid with one wall and two agents that the readers' unit tests share.
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+pub(crate) fn test_grid() -> Instance {
+    const MAP: &str = "type octile\nheight 3\nwidth 4\nmap\n....\n.@..\n....\n";
+    const SCEN: &str = "version 1\n0\tm.map\t4\t3\t0\t0\t3\t0\t3\n0\tm.map\t4\t3\t0\t2\t3\t2\t3\n";
+    crate::instance::movingai::from_text(MAP, "m.map", SCEN, "s.scen", None).unwrap()
+}
+
 #[cfg(test)]
 #[allow(clippy::unwrap_used, clippy::expect_used)]
 mod tests {
@@ -510,13 +519,4 @@ mod tests {
         let off = file.off_graph.unwrap();
         assert_eq!((off.agent, off.time, off.place.as_str()), (1, 1, "(8,8)"));
     }
-}
-
-/// The 4x3 grid with one wall and two agents that the readers' unit tests share.
-#[cfg(test)]
-#[allow(clippy::unwrap_used)]
-pub(crate) fn test_grid() -> Instance {
-    const MAP: &str = "type octile\nheight 3\nwidth 4\nmap\n....\n.@..\n....\n";
-    const SCEN: &str = "version 1\n0\tm.map\t4\t3\t0\t0\t3\t0\t3\n0\tm.map\t4\t3\t0\t2\t3\t2\t3\n";
-    crate::instance::movingai::from_text(MAP, "m.map", SCEN, "s.scen", None).unwrap()
 }
