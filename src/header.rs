@@ -135,12 +135,18 @@ impl Header {
 /// p-line); `path` names the file in errors.
 ///
 /// # Errors
-/// An [`InputError`] at the first line that breaks the format, or when the file was not
-/// written by mapf-sat (no generator line, no fingerprint, no layers).
+/// An [`InputError`] at the first line that breaks the format (agent lines out of order
+/// or not as many as the count, a layer before its agent line, a layer whose variables
+/// reach `i32::MAX`), or when the file was not written by mapf-sat (no generator line, no
+/// fingerprint, no layers).
 pub fn parse(text: &str, path: &str) -> Result<Header, crate::instance::InputError> {
     use crate::instance::{expected, InputError, InputErrorKind};
     let mut h = Header::default();
     let mut generator = false;
+    // The `agent` lines seen, and the line of the count they must match: every agent
+    // has one, so what the count allocates is bounded by the text.
+    let mut agent_lines = 0usize;
+    let mut count_line = 0usize;
     let err = |no: usize, what: &str, line: &str| InputError::at(path, no, expected(what, line));
     for (i, raw) in text.lines().enumerate() {
         let no = i + 1;
@@ -160,11 +166,28 @@ pub fn parse(text: &str, path: &str) -> Result<Header, crate::instance::InputErr
             ["instance", "fingerprint", fp, "vertices", _, "edges", _, "agents", k] => {
                 h.fingerprint = (*fp).to_owned();
                 h.agents = k.parse().map_err(|_| err(no, "an agent count", k))?;
+                count_line = no;
             }
-            ["instance", "map", ..] => h.map = Some(body["instance map ".len()..].to_owned()),
-            ["instance", "scen", ..] => h.scen = Some(body["instance scen ".len()..].to_owned()),
-            ["instance", "graph", ..] => h.graph = Some(body["instance graph ".len()..].to_owned()),
+            ["instance", kind @ ("map" | "scen" | "graph"), ..] => {
+                // The path is the rest of the line after `instance KIND `, spaces and all.
+                let value = body.get("instance ".len() + kind.len() + 1..).unwrap_or("");
+                if value.is_empty() {
+                    return Err(err(no, &format!("a path after `instance {kind}`"), body));
+                }
+                let slot = match *kind {
+                    "map" => &mut h.map,
+                    "scen" => &mut h.scen,
+                    _ => &mut h.graph,
+                };
+                *slot = Some(value.to_owned());
+            }
             ["param", name, value] => h.params.push(((*name).to_owned(), (*value).to_owned())),
+            ["agent", a, ..] => {
+                if a.parse::<usize>().ok() != Some(agent_lines) {
+                    return Err(err(no, &format!("`agent {agent_lines} ...` (agent lines in order)"), body));
+                }
+                agent_lines += 1;
+            }
             ["layer", a, t, first, vertices @ ..] => {
                 let num = |s: &str| s.parse::<u32>().map_err(|_| err(no, "a number in the layer line", s));
                 let (a, t, first) = (num(a)? as usize, num(t)? as usize, num(first)?);
@@ -176,6 +199,9 @@ pub fn parse(text: &str, path: &str) -> Result<Header, crate::instance::InputErr
                         h.agents
                     );
                     return Err(err(no, &want, body));
+                }
+                if a >= agent_lines {
+                    return Err(err(no, &format!("the `agent {a}` line before its layers"), body));
                 }
                 // An agent without layer lines has an emptied MDD (the formula is UNSAT).
                 while h.var_map.layers.len() <= a {
@@ -189,6 +215,11 @@ pub fn parse(text: &str, path: &str) -> Result<Header, crate::instance::InputErr
                         body,
                     ));
                 }
+                // Node j is variable first + j; first + len must fit too, as users of the
+                // map (`VarMap::max_var`) compute it.
+                if i32::try_from(u64::from(first) + vs.len() as u64).is_err() {
+                    return Err(err(no, "a layer whose variables stay below 2147483647", body));
+                }
                 layers.push((first as i32, vs));
             }
             _ => {}
@@ -201,6 +232,16 @@ pub fn parse(text: &str, path: &str) -> Result<Header, crate::instance::InputErr
                 "not a formula written by mapf-sat (no `c mapf-sat` generator or fingerprint line before the p-line)"
                     .into(),
             ),
+        ));
+    }
+    if agent_lines != h.agents {
+        return Err(InputError::at(
+            path,
+            count_line,
+            InputErrorKind::Expected {
+                expected: format!("one `agent` line for each of the {} agents", h.agents),
+                found: format!("{agent_lines} agent line{}", if agent_lines == 1 { "" } else { "s" }),
+            },
         ));
     }
     h.var_map.layers.resize(h.agents, Vec::new());

@@ -12,5 +12,7 @@ mod encode;
 mod encodings;
 // solver: presets against real solver processes.
 mod solver;
+// fuzz: every parser on mutated fixtures, bounded; no panic, no hang, errors name the file.
+mod fuzz;
 // validate: mapf-validate on good, bad and peer-format plans.
 mod validate;

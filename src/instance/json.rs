@@ -6,15 +6,24 @@
 //!   "agents": [{ "start": 0, "goal": 3 }, { "start": 3, "goal": 1 }] }
 //! ```
 //!
-//! Vertices are `0..vertices`; edges are undirected, listed once or twice; self-loops
-//! are an error (waiting is always allowed). Unknown fields are an error, so a typo
-//! does not silently change the instance. Syntax errors carry line and column; semantic
-//! ones name the JSON path of the value (`agents[2].goal`).
+//! Vertices are `0..vertices`, at most 2^28, and at most 2^20 plus 64 per edge (a
+//! vertex costs memory even without edges, so a tiny file must not declare a huge
+//! graph); edges are undirected, listed once or twice; self-loops are an error (waiting
+//! is always allowed). Unknown fields are an error, so a typo does not silently change
+//! the instance. Errors carry line and column; semantic ones also name the JSON path of
+//! the value (`agents[2].goal`).
 
+use super::jsonpath::{json_path, locate, Step};
 use super::{check_distinct, Agent, InputError, InputErrorKind, Instance, Origin};
 use crate::graph::Graph;
 use serde::Deserialize;
 use std::path::Path;
+
+/// Vertices a graph may have beyond [`VERTICES_PER_EDGE`] per edge.
+const MAX_VERTICES_WITHOUT_EDGES: u64 = 1 << 20;
+/// Vertices a graph may have per edge (beyond [`MAX_VERTICES_WITHOUT_EDGES`]): enough
+/// for a grid converted cell by cell, blocked cells and all.
+const VERTICES_PER_EDGE: u64 = 64;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -52,29 +61,51 @@ pub fn parse(text: &str, path: &str, agents: Option<usize>) -> Result<Instance, 
         path: path.to_owned(),
         line: Some(e.line()),
         column: Some(e.column()),
-        kind: InputErrorKind::Json(strip_position(&e.to_string())),
+        kind: InputErrorKind::Json(serde_message(&e)),
     })?;
-    let invalid =
-        |field: String, message: String| InputError::file(path, InputErrorKind::Invalid { field, message });
+    // Semantic errors name the value's JSON path, and the line and column where it starts.
+    let invalid = |steps: &[Step<'_>], message: String| {
+        let (line, column) = locate(text, steps).map_or((None, None), |(l, c)| (Some(l), Some(c)));
+        let kind = InputErrorKind::Invalid { field: json_path(steps), message };
+        InputError { path: path.to_owned(), line, column, kind }
+    };
     let n = raw.vertices;
     if n == 0 || n > 1 << 28 {
-        return Err(invalid("vertices".into(), format!("expected between 1 and 2^28 vertices, found {n}")));
+        return Err(invalid(
+            &[Step::Key("vertices")],
+            format!("expected between 1 and 2^28 vertices, found {n}"),
+        ));
     }
-    let vertex = |field: String, v: u64| -> Result<u32, InputError> {
+    // The graph takes memory for every vertex, edges or not: a vertex count far beyond
+    // what the edges use would make a few bytes of text cost gigabytes.
+    let most =
+        MAX_VERTICES_WITHOUT_EDGES.saturating_add(VERTICES_PER_EDGE.saturating_mul(raw.edges.len() as u64));
+    if u64::from(n) > most {
+        return Err(invalid(
+            &[Step::Key("vertices")],
+            format!(
+                "{n} vertices for {} edge{}: expected at most 2^20 vertices plus {VERTICES_PER_EDGE} per edge",
+                raw.edges.len(),
+                if raw.edges.len() == 1 { "" } else { "s" }
+            ),
+        ));
+    }
+    let vertex = |steps: &[Step<'_>], v: u64| -> Result<u32, InputError> {
         if v < u64::from(n) {
             Ok(v as u32)
         } else {
-            Err(invalid(field, format!("vertex {v} out of range 0..{n}")))
+            Err(invalid(steps, format!("vertex {v} out of range 0..{n}")))
         }
     };
     let mut edges = Vec::with_capacity(raw.edges.len());
     for (i, &(u, v)) in raw.edges.iter().enumerate() {
-        let (u, v) = (vertex(format!("edges[{i}][0]"), u)?, vertex(format!("edges[{i}][1]"), v)?);
+        let edge = [Step::Key("edges"), Step::Index(i)];
+        let (u, v) = (
+            vertex(&[edge[0], edge[1], Step::Index(0)], u)?,
+            vertex(&[edge[0], edge[1], Step::Index(1)], v)?,
+        );
         if u == v {
-            return Err(invalid(
-                format!("edges[{i}]"),
-                format!("self-loop at vertex {u} (waiting needs no edge)"),
-            ));
+            return Err(invalid(&edge, format!("self-loop at vertex {u} (waiting needs no edge)")));
         }
         edges.push((u, v));
     }
@@ -91,15 +122,15 @@ pub fn parse(text: &str, path: &str, agents: Option<usize>) -> Result<Instance, 
     let mut list = Vec::with_capacity(k);
     for (i, a) in raw.agents[..k].iter().enumerate() {
         list.push(Agent {
-            start: vertex(format!("agents[{i}].start"), a.start)?,
-            goal: vertex(format!("agents[{i}].goal"), a.goal)?,
+            start: vertex(&[Step::Key("agents"), Step::Index(i), Step::Key("start")], a.start)?,
+            goal: vertex(&[Step::Key("agents"), Step::Index(i), Step::Key("goal")], a.goal)?,
         });
     }
     let graph = Graph::explicit(n, &edges);
     // JSON has no agent lines; name the agent by its index instead.
     check_distinct(path, &graph, &list, |i| i).map_err(|e| match e.kind {
         InputErrorKind::Duplicate { what, at, first_line } => invalid(
-            format!("agents[{}].{what}", e.line.unwrap_or(0)),
+            &[Step::Key("agents"), Step::Index(e.line.unwrap_or(0)), Step::Key(what)],
             format!("vertex {at} is also the {what} of agents[{first_line}]"),
         ),
         _ => e,
@@ -107,12 +138,16 @@ pub fn parse(text: &str, path: &str, agents: Option<usize>) -> Result<Instance, 
     Ok(Instance { graph, agents: list, origin: Origin::Memory })
 }
 
-/// serde_json appends " at line L column C"; the error already carries both.
-fn strip_position(msg: &str) -> String {
-    match msg.rfind(" at line ") {
-        Some(i) => msg[..i].to_owned(),
-        None => msg.to_owned(),
-    }
+/// Returns serde_json's message for an error that already carries its line and column:
+/// without the " at line L column C" serde_json appends, and with control characters
+/// (a newline in an unknown field's name) escaped, so the error stays one line.
+pub(crate) fn serde_message(e: &serde_json::Error) -> String {
+    let msg = e.to_string();
+    let msg = match msg.rfind(" at line ") {
+        Some(i) => msg.get(..i).unwrap_or(&msg),
+        None => &msg,
+    };
+    msg.chars().map(|c| if c.is_control() { c.escape_default().to_string() } else { c.to_string() }).collect()
 }
 
 #[cfg(test)]
@@ -133,13 +168,13 @@ mod tests {
         let e = parse("{\"vertices\":3,\n\"edges\":[[0,1],]}", "g.json", None).unwrap_err();
         assert_eq!(e.line, Some(2));
         let e = parse(r#"{"vertices":3,"edges":[[0,5]],"agents":[]}"#, "g.json", None).unwrap_err();
-        assert_eq!(e.to_string(), "g.json: edges[0][1]: vertex 5 out of range 0..3");
+        assert_eq!(e.to_string(), "g.json:1:27: edges[0][1]: vertex 5 out of range 0..3");
         let e = parse(
             r#"{"vertices":3,"edges":[],"agents":[{"start":0,"goal":1},{"start":2,"goal":1}]}"#,
             "g.json",
             None,
         )
         .unwrap_err();
-        assert_eq!(e.to_string(), "g.json: agents[1].goal: vertex 1 is also the goal of agents[0]");
+        assert_eq!(e.to_string(), "g.json:1:75: agents[1].goal: vertex 1 is also the goal of agents[0]");
     }
 }

@@ -7,11 +7,13 @@
 
 mod error;
 pub mod json;
+pub(crate) mod jsonpath;
 pub mod movingai;
 
 pub use error::{expected, InputError, InputErrorKind};
 
 use crate::graph::{Graph, Vertex};
+use std::collections::HashMap;
 use std::path::PathBuf;
 
 /// One agent: where it starts and where it must end.
@@ -101,26 +103,27 @@ impl Fnv {
 }
 
 /// Checks that starts and goals are pairwise distinct; `line_of(i)` gives agent i's line.
+///
+/// Costs O(agents), not O(vertices): a JSON graph may declare far more vertices than
+/// its text holds.
 pub(crate) fn check_distinct(
     path: &str,
     graph: &Graph,
     agents: &[Agent],
     line_of: impl Fn(usize) -> usize,
 ) -> Result<(), InputError> {
-    let n = graph.num_vertices();
-    let mut start_of = vec![usize::MAX; n];
-    let mut goal_of = vec![usize::MAX; n];
+    let mut start_of = HashMap::with_capacity(agents.len());
+    let mut goal_of = HashMap::with_capacity(agents.len());
     for (i, a) in agents.iter().enumerate() {
         for (what, v, seen) in [("start", a.start, &mut start_of), ("goal", a.goal, &mut goal_of)] {
-            let first = seen[v as usize];
-            if first != usize::MAX {
+            if let Some(&first) = seen.get(&v) {
                 return Err(InputError::at(
                     path,
                     line_of(i),
                     InputErrorKind::Duplicate { what, at: graph.vertex_name(v), first_line: line_of(first) },
                 ));
             }
-            seen[v as usize] = i;
+            seen.insert(v, i);
         }
     }
     Ok(())

@@ -111,7 +111,8 @@ pub fn parse_map(text: &str, path: &str) -> Result<GridMap, InputError> {
     let cells = (width as usize).checked_mul(height as usize).filter(|&c| c <= 1 << 30).ok_or_else(|| {
         InputError::at(path, no, expected("a map of at most 2^30 cells", &format!("{width}x{height}")))
     })?;
-    let mut passable = Vec::with_capacity(cells);
+    // The rows are in the text: reserve no more than it can hold, whatever the header says.
+    let mut passable = Vec::with_capacity(cells.min(text.len()));
     let mut rows = 0usize;
     for (no, line) in lines.by_ref() {
         if rows == height as usize {

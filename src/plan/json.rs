@@ -20,6 +20,8 @@ use super::{
     PlanFile,
 };
 use crate::graph::{Shape, Vertex};
+use crate::instance::json::serde_message;
+use crate::instance::jsonpath::{json_path, locate, Step};
 use crate::instance::{InputError, InputErrorKind, Instance};
 use crate::model::Model;
 use serde::Deserialize;
@@ -95,7 +97,7 @@ pub(crate) fn parse(text: &str, path: &str, instance: &Instance) -> Result<PlanF
         path: path.to_owned(),
         line: Some(e.line()),
         column: Some(e.column()),
-        kind: InputErrorKind::Json(strip_position(&e.to_string())),
+        kind: InputErrorKind::Json(serde_message(&e)),
     })?;
     let invalid = |steps: &[Step<'_>], message: String| {
         let (line, column) = locate(text, steps).map_or((None, None), |(l, c)| (Some(l), Some(c)));
@@ -238,149 +240,6 @@ pub(crate) fn write(plan: &Plan, instance: &Instance) -> String {
     out
 }
 
-/// serde_json appends " at line L column C"; the error already carries both.
-fn strip_position(msg: &str) -> String {
-    match msg.rfind(" at line ") {
-        Some(i) => msg.get(..i).unwrap_or(msg).to_owned(),
-        None => msg.to_owned(),
-    }
-}
-
-/// One step of a JSON path.
-#[derive(Debug, Clone, Copy)]
-enum Step<'a> {
-    Key(&'a str),
-    Index(usize),
-}
-
-fn json_path(steps: &[Step<'_>]) -> String {
-    let mut s = String::new();
-    for step in steps {
-        match step {
-            Step::Key(k) if s.is_empty() => s.push_str(k),
-            Step::Key(k) => {
-                s.push('.');
-                s.push_str(k);
-            }
-            Step::Index(i) => {
-                let _ = write!(s, "[{i}]");
-            }
-        }
-    }
-    s
-}
-
-/// Returns the 1-based line and column where the value at `steps` starts in `text`
-/// (valid JSON), `None` if it is not there.
-fn locate(text: &str, steps: &[Step<'_>]) -> Option<(usize, usize)> {
-    let b = text.as_bytes();
-    let mut i = skip_ws(b, 0);
-    for step in steps {
-        match *step {
-            Step::Key(key) => {
-                if b.get(i) != Some(&b'{') {
-                    return None;
-                }
-                i = skip_ws(b, i + 1);
-                loop {
-                    let end = skip_string(b, i)?;
-                    let name = text.get(i + 1..end - 1)?;
-                    i = skip_ws(b, end);
-                    if b.get(i) != Some(&b':') {
-                        return None;
-                    }
-                    i = skip_ws(b, i + 1);
-                    if name == key {
-                        break;
-                    }
-                    i = skip_ws(b, skip_value(b, i)?);
-                    if b.get(i) != Some(&b',') {
-                        return None;
-                    }
-                    i = skip_ws(b, i + 1);
-                }
-            }
-            Step::Index(n) => {
-                if b.get(i) != Some(&b'[') {
-                    return None;
-                }
-                i = skip_ws(b, i + 1);
-                for _ in 0..n {
-                    i = skip_ws(b, skip_value(b, i)?);
-                    if b.get(i) != Some(&b',') {
-                        return None;
-                    }
-                    i = skip_ws(b, i + 1);
-                }
-                if b.get(i) == Some(&b']') {
-                    return None;
-                }
-            }
-        }
-    }
-    let before = text.get(..i)?;
-    let line = before.matches('\n').count() + 1;
-    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    Some((line, column))
-}
-
-fn skip_ws(b: &[u8], mut i: usize) -> usize {
-    while b.get(i).is_some_and(|c| c.is_ascii_whitespace()) {
-        i += 1;
-    }
-    i
-}
-
-/// Returns the index just after the string starting at `i`.
-fn skip_string(b: &[u8], i: usize) -> Option<usize> {
-    if b.get(i) != Some(&b'"') {
-        return None;
-    }
-    let mut j = i + 1;
-    loop {
-        match b.get(j)? {
-            b'\\' => j += 2,
-            b'"' => return Some(j + 1),
-            _ => j += 1,
-        }
-    }
-}
-
-/// Returns the index just after the value starting at `i`.
-fn skip_value(b: &[u8], i: usize) -> Option<usize> {
-    match b.get(i)? {
-        b'"' => skip_string(b, i),
-        b'{' | b'[' => {
-            let mut depth = 0usize;
-            let mut j = i;
-            loop {
-                match b.get(j)? {
-                    b'"' => {
-                        j = skip_string(b, j)?;
-                        continue;
-                    }
-                    b'{' | b'[' => depth += 1,
-                    b'}' | b']' => {
-                        depth -= 1;
-                        if depth == 0 {
-                            return Some(j + 1);
-                        }
-                    }
-                    _ => {}
-                }
-                j += 1;
-            }
-        }
-        _ => {
-            let mut j = i;
-            while b.get(j).is_some_and(|c| !matches!(c, b',' | b']' | b'}') && !c.is_ascii_whitespace()) {
-                j += 1;
-            }
-            Some(j)
-        }
-    }
-}
-
 #[cfg(test)]
 #[allow(clippy::unwrap_used, clippy::expect_used)]
 mod tests {
@@ -492,16 +351,6 @@ mod tests {
         assert_eq!((off.agent, off.time), (0, 2));
         assert_eq!(off.why, OffGraphWhy::Outside { width: 4, height: 3 });
         assert_eq!(file.plan.paths.len(), 2);
-    }
-
-    #[test]
-    fn locate_walks_nested_values() {
-        let text = "{\"a\": {\"x\": \"}\\\"]\", \"b\": [1, [2, 3], {\"c\": 4}]}}";
-        let at = |steps: &[Step<'_>]| locate(text, steps);
-        assert_eq!(at(&[Step::Key("a"), Step::Key("b"), Step::Index(2), Step::Key("c")]), Some((1, 44)));
-        assert_eq!(at(&[Step::Key("a"), Step::Key("b"), Step::Index(1), Step::Index(1)]), Some((1, 34)));
-        assert_eq!(at(&[Step::Key("a"), Step::Key("b"), Step::Index(3)]), None);
-        assert_eq!(at(&[Step::Key("nope")]), None);
     }
 
     #[test]
