@@ -34,7 +34,12 @@ impl VarMap {
     /// Returns the highest node variable, 0 if none.
     #[must_use]
     pub fn max_var(&self) -> i32 {
-        self.layers.iter().flatten().map(|(f, vs)| f + vs.len() as i32 - 1).max().unwrap_or(0)
+        self.layers
+            .iter()
+            .flatten()
+            .map(|(f, vs)| f.saturating_add((vs.len() as i32).saturating_sub(1)))
+            .max()
+            .unwrap_or(0)
     }
 }
 
@@ -47,6 +52,16 @@ pub enum DecodeError {
     NoStart {
         /// The agent.
         agent: usize,
+    },
+    /// A layer names a vertex the graph does not have (a header for another graph).
+    #[error("agent {agent}'s layer {time} names vertex {vertex}, which the graph does not have")]
+    UnknownVertex {
+        /// The agent.
+        agent: usize,
+        /// The layer.
+        time: usize,
+        /// The vertex.
+        vertex: Vertex,
     },
     /// A true node has no true successor.
     #[error("agent {agent} is at vertex {vertex} at time {time} but at no successor at time {next}", next = time + 1)]
@@ -68,6 +83,14 @@ pub enum DecodeError {
 /// (a model that satisfies the formula always does).
 pub fn paths(map: &VarMap, graph: &Graph, model: &[bool]) -> Result<Vec<Vec<Vertex>>, DecodeError> {
     let value = |v: i32| model.get(v as usize).copied().unwrap_or(false);
+    let n = graph.num_vertices();
+    for (agent, layers) in map.layers.iter().enumerate() {
+        for (time, (_, vs)) in layers.iter().enumerate() {
+            if let Some(&vertex) = vs.iter().find(|&&v| v as usize >= n) {
+                return Err(DecodeError::UnknownVertex { agent, time, vertex });
+            }
+        }
+    }
     let mut out = Vec::with_capacity(map.layers.len());
     for (agent, layers) in map.layers.iter().enumerate() {
         let Some((first, vs)) = layers.first() else {
