@@ -301,8 +301,17 @@ fn big_formula_through_stdin() {
     if !require_solver("kissat") {
         return;
     }
-    // ~2 MB of DIMACS, far beyond a pipe's buffer.
-    let cnf = planted(20_000, 150_000, 5);
+    // ~2 MB of DIMACS, far beyond a pipe's buffer, and easy: every clause has a
+    // positive literal, so the all-true assignment (kissat's first phase) satisfies it.
+    let mut cnf = Cnf::new();
+    cnf.fresh_block(20_000);
+    for i in 0..150_000i64 {
+        let lit = |x: i64| (x % 20_000 + 1) as i32;
+        let (v, a, b) = (lit(i), lit(i * 7919), lit(i * 104_729));
+        if a != v && b != v && a != b {
+            cnf.add(&[v, -a, -b]);
+        }
+    }
     let mut solver = mapf_sat::from_spec("kissat -q").unwrap();
     assert_model(&cnf, &solver.solve(&cnf, &[], &limit(60.0)).unwrap());
 }
