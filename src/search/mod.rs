@@ -144,7 +144,11 @@ pub fn run(
             cardinality: config.cardinality,
         };
         let enc = encode::encode_at_most(instance, &dist, &params, config.max_clauses)?;
-        let comments = header::comments("mapf-drive", &config.command, instance, &dist, &enc);
+        let comments = if solver.reads_comments() {
+            header::comments("mapf-drive", &config.command, instance, &dist, &enc)
+        } else {
+            Vec::new()
+        };
         let encode_seconds = t0.elapsed().as_secs_f64();
         let remaining = config.timeout.map(|t| t.saturating_sub(started.elapsed()));
         if remaining.is_some_and(|r| r.is_zero()) {

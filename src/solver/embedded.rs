@@ -57,6 +57,10 @@ impl Solve for Embedded {
         "embedded".into()
     }
 
+    fn reads_comments(&self) -> bool {
+        false
+    }
+
     fn solve(&mut self, cnf: &Cnf, _comments: &[String], limits: &Limits) -> Result<Answer, SolverError> {
         let at = limits.timeout.and_then(|t| Instant::now().checked_add(t));
         let mut solver = batsat::Solver::new(

@@ -60,6 +60,12 @@ pub trait Solve {
     /// # Errors
     /// A [`SolverError`] for everything that is not a trustworthy answer; see there.
     fn solve(&mut self, cnf: &Cnf, comments: &[String], limits: &Limits) -> Result<Answer, SolverError>;
+
+    /// Returns whether [`Solve::solve`] uses its `comments` (it writes the formula out);
+    /// callers may skip building them when not.
+    fn reads_comments(&self) -> bool {
+        true
+    }
 }
 
 /// The `--solver` value that names the default solver.
