@@ -95,6 +95,13 @@ pub fn comments(
     out
 }
 
+/// Returns the value of the `param NAME VALUE` line among header `comments` (lines
+/// without the `c `, as [`comments`] returns them).
+#[must_use]
+pub fn param<'a>(comments: &'a [String], name: &str) -> Option<&'a str> {
+    comments.iter().find_map(|c| c.strip_prefix("param ")?.strip_prefix(name)?.strip_prefix(' '))
+}
+
 /// Quotes an argument for a POSIX shell when it needs it.
 fn shell_quote(arg: &str) -> String {
     if !arg.is_empty() && arg.bytes().all(|b| b.is_ascii_alphanumeric() || b"-_./=:,+@%".contains(&b)) {

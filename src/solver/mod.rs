@@ -20,7 +20,7 @@ pub mod check;
 mod embedded;
 pub mod output;
 mod presets;
-mod process;
+pub(crate) mod process;
 
 pub use embedded::Embedded;
 pub use presets::{External, Output, Preset, PRESETS};
@@ -29,6 +29,7 @@ pub use process::TERM_GRACE;
 use crate::cnf::Cnf;
 use std::fmt;
 use std::io;
+use std::path::Path;
 use std::time::Duration;
 
 /// What a solver decided.
@@ -60,6 +61,30 @@ pub trait Solve {
     /// # Errors
     /// A [`SolverError`] for everything that is not a trustworthy answer; see there.
     fn solve(&mut self, cnf: &Cnf, comments: &[String], limits: &Limits) -> Result<Answer, SolverError>;
+
+    /// Returns whether [`Solve::solve_proving`] writes a DRAT proof (kissat and cadical
+    /// presets, command lines with `{proof}`). The default is no.
+    fn writes_proofs(&self) -> bool {
+        false
+    }
+
+    /// Returns what [`Solve::solve`] returns. When [`Solve::writes_proofs`] is true and
+    /// the answer is [`Answer::Unsat`], the solver has also written a DRAT refutation of
+    /// the formula (as [`Cnf::write_dimacs`] prints it) to `proof`. The default ignores
+    /// `proof`: callers that need one check [`Solve::writes_proofs`] and the file.
+    ///
+    /// # Errors
+    /// As [`Solve::solve`].
+    fn solve_proving(
+        &mut self,
+        cnf: &Cnf,
+        comments: &[String],
+        limits: &Limits,
+        proof: &Path,
+    ) -> Result<Answer, SolverError> {
+        let _ = proof;
+        self.solve(cnf, comments, limits)
+    }
 }
 
 /// The `--solver` value that names the default solver.

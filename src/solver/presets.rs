@@ -46,6 +46,9 @@ pub struct Preset {
     pub own_time_limit: &'static str,
     /// The version the conventions were measured on.
     pub measured_on: &'static str,
+    /// Whether a path after the formula's gets a DRAT proof of unsatisfiability
+    /// (binary DRAT for a file; kissat 4.0.4 and cadical 1.5.3, measured).
+    pub drat: bool,
 }
 
 /// Every preset; `--solver NAME` takes one of these names.
@@ -58,6 +61,7 @@ pub const PRESETS: &[Preset] = &[
         unknown_says: "s UNKNOWN",
         own_time_limit: "--time=SECONDS",
         measured_on: "kissat 4.0.4",
+        drat: true,
     },
     Preset {
         name: "cadical",
@@ -67,6 +71,7 @@ pub const PRESETS: &[Preset] = &[
         unknown_says: "c UNKNOWN (no s line)",
         own_time_limit: "-t SECONDS",
         measured_on: "cadical 1.5.3 (Debian 1.5.3-2; --version prints sc2021)",
+        drat: true,
     },
     Preset {
         name: "minisat",
@@ -76,6 +81,7 @@ pub const PRESETS: &[Preset] = &[
         unknown_says: "INDET in the result file",
         own_time_limit: "-cpu-lim=SECONDS (CPU time)",
         measured_on: "minisat 2.2.1 (Debian 1:2.2.1-5)",
+        drat: false,
     },
     Preset {
         name: "picosat",
@@ -85,6 +91,7 @@ pub const PRESETS: &[Preset] = &[
         unknown_says: "s UNKNOWN",
         own_time_limit: "-L SECONDS",
         measured_on: "picosat 965 (Debian 965-2)",
+        drat: false,
     },
     Preset {
         name: "cryptominisat5",
@@ -94,6 +101,7 @@ pub const PRESETS: &[Preset] = &[
         unknown_says: "s INDETERMINATE",
         own_time_limit: "--maxtime=SECONDS",
         measured_on: "cryptominisat 5.11.4 (Debian 5.11.4+dfsg1-2)",
+        drat: false,
     },
     Preset {
         name: "glucose",
@@ -103,6 +111,7 @@ pub const PRESETS: &[Preset] = &[
         unknown_says: "s INDETERMINATE",
         own_time_limit: "-cpu-lim=SECONDS (CPU time)",
         measured_on: "not measured (not packaged here); read from glucose 4.2.1's simp/Main.cc",
+        drat: false,
     },
 ];
 
@@ -145,7 +154,23 @@ pub struct External {
     /// unknown conventions (exit 0 is also accepted with any status line).
     unknown_exit: Option<i32>,
     temp_dir: Option<PathBuf>,
+    /// Where a DRAT proof path goes, if the solver writes proofs.
+    proof: ProofArg,
 }
+
+/// How a solver gets its proof path.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum ProofArg {
+    /// It writes no proofs.
+    None,
+    /// Right after the formula's path (kissat, cadical).
+    AfterFormula,
+    /// Wherever `{proof}` stands in the command line.
+    Placeholder,
+}
+
+/// The stand-in for the proof file's path in a command line.
+const PROOF: &str = "{proof}";
 
 impl External {
     /// Returns the preset called `name` (see [`PRESETS`]).
@@ -168,6 +193,7 @@ impl External {
             output: preset.output,
             unknown_exit: Some(preset.unknown_exit),
             temp_dir: None,
+            proof: if preset.drat { ProofArg::AfterFormula } else { ProofArg::None },
         })
     }
 
@@ -175,7 +201,9 @@ impl External {
     /// stands for the formula's path; without one the formula goes to stdin. A program
     /// whose file name is a preset's name gets that preset's conventions (for minisat,
     /// the formula path, if not given, and the result file are appended); any other
-    /// program must print `s`/`v` lines, and may exit 0, 10 or 20.
+    /// program must print `s`/`v` lines, and may exit 0, 10 or 20. `{proof}` in an
+    /// argument stands for a DRAT proof file (see [`Solve::solve_proving`]); kissat and
+    /// cadical command lines with a bare `{}` get it after the formula's path.
     ///
     /// # Errors
     /// [`SolverError::EmptySpec`] for a blank line, [`SolverError::NotFound`] if the
@@ -197,6 +225,13 @@ impl External {
             args.push("{}".into());
             via_file = true;
         }
+        let proof = if args.iter().any(|a| a.contains(PROOF)) {
+            ProofArg::Placeholder
+        } else if preset.is_some_and(|p| p.drat) && args.iter().any(|a| a == "{}") {
+            ProofArg::AfterFormula
+        } else {
+            ProofArg::None
+        };
         Ok(External {
             name: line.split_whitespace().collect::<Vec<_>>().join(" "),
             program,
@@ -205,6 +240,7 @@ impl External {
             output,
             unknown_exit: preset.map(|p| p.unknown_exit),
             temp_dir: None,
+            proof,
         })
     }
 
@@ -289,6 +325,34 @@ impl Solve for External {
     }
 
     fn solve(&mut self, cnf: &Cnf, comments: &[String], limits: &Limits) -> Result<Answer, SolverError> {
+        self.run(cnf, comments, limits, None)
+    }
+
+    fn writes_proofs(&self) -> bool {
+        self.proof != ProofArg::None
+    }
+
+    fn solve_proving(
+        &mut self,
+        cnf: &Cnf,
+        comments: &[String],
+        limits: &Limits,
+        proof: &Path,
+    ) -> Result<Answer, SolverError> {
+        self.run(cnf, comments, limits, Some(proof))
+    }
+}
+
+impl External {
+    /// Runs the solver on `cnf`, with `proof` as its proof file if given (a command
+    /// line with `{proof}` otherwise gets a temp file that is removed).
+    fn run(
+        &mut self,
+        cnf: &Cnf,
+        comments: &[String],
+        limits: &Limits,
+        proof: Option<&Path>,
+    ) -> Result<Answer, SolverError> {
         let dir = self.temp_dir.clone().unwrap_or_else(std::env::temp_dir);
         let temp =
             |suffix: &str| tempfile::Builder::new().prefix("mapf-sat-").suffix(suffix).tempfile_in(&dir);
@@ -304,8 +368,26 @@ impl Solve for External {
             Output::MinisatResult => Some(temp(".result").map_err(self.io("creating the result file"))?),
             Output::Competition => None,
         };
+        let scratch = match (proof, self.proof) {
+            (None, ProofArg::Placeholder) => Some(temp(".drat").map_err(self.io("creating the proof file"))?),
+            _ => None,
+        };
+        let proof = proof.or(scratch.as_ref().map(tempfile::NamedTempFile::path));
         let formula_path = formula.as_ref().map(tempfile::NamedTempFile::path);
-        let mut args: Vec<OsString> = self.args.iter().map(|a| substitute(a, formula_path)).collect();
+        let mut args: Vec<OsString> = Vec::with_capacity(self.args.len() + 2);
+        for a in &self.args {
+            match (proof, self.proof) {
+                (Some(p), ProofArg::Placeholder) if a.contains(PROOF) => {
+                    let a = a.replace(PROOF, &p.to_string_lossy());
+                    args.push(substitute(&a, formula_path));
+                }
+                (Some(p), ProofArg::AfterFormula) if a == "{}" => {
+                    args.push(substitute(a, formula_path));
+                    args.push(p.into());
+                }
+                _ => args.push(substitute(a, formula_path)),
+            }
+        }
         if let Some(result) = &result {
             args.push(result.path().into());
         }
