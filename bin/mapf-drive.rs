@@ -4,8 +4,10 @@
 
 use clap::Parser;
 use mapf_sat::algorithm::Algorithm;
+use mapf_sat::certify::{self, Certifier};
 use mapf_sat::cli::{self, FormulaArgs, InstanceArgs};
 use mapf_sat::error::{exit, Result};
+use mapf_sat::export::{Exporter, Family};
 use mapf_sat::plan::{Claims, Meta, Plan};
 use mapf_sat::search::{self, progress, Config, Event, Guarantee};
 use mapf_sat::solver;
@@ -24,8 +26,15 @@ use std::time::Duration;
 ///
 /// Progress (one line per iteration) goes to stderr, the plan JSON to stdout or -o.
 ///
+/// --export DIR keeps the formulas around the optimum (the last UNSAT and the first SAT)
+/// as competition-clean .cnf.xz benchmark files with a manifest and a family description
+/// (docs/export.md). --certify checks a DRAT refutation of every UNSAT answer with an
+/// independent checker and says in the plan whether the lower bound is certified
+/// (docs/certify.md).
+///
 /// Exit codes: 0 plan found, 1 no plan exists, 2 usage/input/I-O error, 3 solver
-/// failed, 4 limit reached (--timeout, --solver-timeout, --max-delta).
+/// failed, 4 limit reached (--timeout, --solver-timeout, --max-delta), 5 plan written
+/// but its lower bound not certified (--certify).
 #[derive(Parser, Debug)]
 #[command(name = "mapf-drive", version, about, long_about, max_term_width = 100)]
 struct Args {
@@ -53,6 +62,10 @@ struct Args {
     /// No progress lines on stderr.
     #[arg(long, short = 'q')]
     quiet: bool,
+    #[command(flatten)]
+    export: cli::ExportArgs,
+    #[command(flatten)]
+    certify: cli::CertifyArgs,
 }
 
 fn seconds(flag: &str, s: f64) -> Result<Option<Duration>> {
@@ -84,7 +97,18 @@ fn run(args: &Args) -> Result<u8> {
     };
     let quiet = args.quiet;
     let mut ticker = None;
-    let outcome = search::run(&instance, &config, solver.as_mut(), |event| match event {
+    // Export and certify sit between the loop and the solver; without their flags they only forward.
+    let family = Family::new(&instance, &config);
+    let mut exporter = Exporter::new(solver.as_mut(), args.export.options()?, family)?;
+    let mut certifier = Certifier::new(&mut exporter, args.certify.options()?)
+        .map_err(|e| mapf_sat::Error::io("proof temp directory", e))?;
+    if args.certify.certify && !certifier.solver_writes_proofs() {
+        eprintln!(
+            "mapf-drive: warning: --certify: solver `{}` writes no DRAT proof, so this run will not be certified (use --solver kissat or cadical)",
+            args.solver
+        );
+    }
+    let searched = search::run(&instance, &config, &mut certifier, |event| match event {
         _ if quiet => {}
         Event::Solving { delta, mu, encoding } => {
             let label = format!("delta {delta:>3}  mu {mu:>4}  clauses {:>10}", encoding.cnf.num_clauses());
@@ -94,8 +118,13 @@ fn run(args: &Args) -> Result<u8> {
             ticker = None;
             eprintln!("{}", progress::line(it));
         }
-    })?;
+    });
     drop(ticker);
+    let records = certifier.into_records();
+    let exported = exporter.finish(|delta| records.iter().find(|r| r.delta == delta).map(|r| r.certified));
+    let mut outcome = searched?;
+    let exported = exported?;
+    let certified = args.certify.certify.then(|| certify::apply(&records, &mut outcome.iterations));
     let mut plan = Plan::new(outcome.paths.clone());
     plan.claims = Claims {
         sum_of_costs: Some(outcome.sum_of_costs),
@@ -108,11 +137,28 @@ fn run(args: &Args) -> Result<u8> {
         model: Some(config.model),
         solver: Some(solver.name()),
         iterations: outcome.iterations.clone(),
+        certified,
     };
     let json = plan.to_json(&instance);
     cli::write_output(args.output.as_deref(), |out| out.write_all(json.as_bytes()))?;
     if !quiet {
         eprintln!("{}", summary(&outcome));
+        if let Some(s) = &exported {
+            eprintln!("{}", s.line());
+        }
+    }
+    match certified {
+        Some(false) => {
+            eprintln!("mapf-drive: lower bound {} NOT certified:", outcome.lower_bound);
+            for line in certify::failures(&outcome.iterations) {
+                eprintln!("  {line}");
+            }
+            return Ok(exit::NOT_CERTIFIED);
+        }
+        Some(true) if !quiet => {
+            eprintln!("{}", certify::certified_line(&outcome.iterations, outcome.lower_bound))
+        }
+        _ => {}
     }
     Ok(exit::OK)
 }

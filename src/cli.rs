@@ -193,3 +193,99 @@ pub fn write_output(path: Option<&Path>, write: impl FnOnce(&mut dyn Write) -> i
         }
     }
 }
+
+/// `--export`: keep the formulas around the optimum as benchmark files (docs/export.md).
+#[derive(Debug, Clone, Args)]
+pub struct ExportArgs {
+    /// Write the last UNSAT and the first SAT formula as DIR/NAME.cnf.xz, whose name
+    /// carries map, scen, K, model, algorithm and Delta, and merge them into
+    /// DIR/manifest.json, DIR/manifest.csv and DIR/DESCRIPTION.md.
+    #[arg(long, value_name = "DIR", help_heading = "Benchmark export")]
+    pub export: Option<PathBuf>,
+    /// With --export: write every iteration's formula, not only the two around the optimum.
+    #[arg(long, requires = "export", help_heading = "Benchmark export")]
+    pub export_all: bool,
+    /// With --export: keep only formulas the solver needed at least SECS for.
+    #[arg(long, value_name = "SECS", requires = "export", help_heading = "Benchmark export")]
+    pub export_min_seconds: Option<f64>,
+    /// With --export: keep only formulas the solver needed at most SECS for.
+    #[arg(long, value_name = "SECS", requires = "export", help_heading = "Benchmark export")]
+    pub export_max_seconds: Option<f64>,
+    /// With --export: xz preset, 0 (fastest) to 9 (smallest).
+    #[arg(long, value_name = "N", default_value_t = crate::export::DEFAULT_XZ_LEVEL,
+          requires = "export", help_heading = "Benchmark export")]
+    pub export_xz_level: u32,
+}
+
+impl ExportArgs {
+    /// Returns the export options, or `None` without `--export`.
+    ///
+    /// # Errors
+    /// [`Error::Usage`] for a negative or non-finite number of seconds.
+    pub fn options(&self) -> Result<Option<crate::export::Options>> {
+        let Some(dir) = &self.export else { return Ok(None) };
+        for (flag, v) in [
+            ("--export-min-seconds", self.export_min_seconds),
+            ("--export-max-seconds", self.export_max_seconds),
+        ] {
+            if v.is_some_and(|s| !s.is_finite() || s < 0.0) {
+                return Err(Error::Usage(format!("{flag} must be a non-negative number of seconds")));
+            }
+        }
+        Ok(Some(crate::export::Options {
+            dir: dir.clone(),
+            all: self.export_all,
+            min_seconds: self.export_min_seconds,
+            max_seconds: self.export_max_seconds,
+            xz_level: self.export_xz_level,
+        }))
+    }
+}
+
+/// `--certify`: check every UNSAT answer's DRAT refutation (docs/certify.md).
+#[derive(Debug, Clone, Args)]
+pub struct CertifyArgs {
+    /// Ask the solver for a DRAT proof of every UNSAT answer and check it with an
+    /// independent checker; the plan says per iteration whether it was certified, and the
+    /// lower bound is certified only if all were. Needs a solver that writes proofs
+    /// (kissat, cadical, or a command line with {proof}). Exit code 5 if not certified.
+    #[arg(long, help_heading = "Certified bounds")]
+    pub certify: bool,
+    /// With --certify: the proof checker, rate (cargo install rate) or drat-trim.
+    #[arg(long, value_name = "CHECKER", default_value = crate::certify::checker::DEFAULT,
+          requires = "certify", help_heading = "Certified bounds")]
+    pub certify_checker: String,
+    /// With --certify: wall-clock limit for one proof check, in seconds (0: none).
+    #[arg(
+        long,
+        value_name = "SECS",
+        default_value_t = 0.0,
+        requires = "certify",
+        help_heading = "Certified bounds"
+    )]
+    pub certify_timeout: f64,
+}
+
+impl CertifyArgs {
+    /// Returns the certify options, or `None` without `--certify`.
+    ///
+    /// # Errors
+    /// [`Error::Checker`] if the checker is unknown or not installed, [`Error::Usage`]
+    /// for a bad timeout.
+    pub fn options(&self) -> Result<Option<crate::certify::Options>> {
+        if !self.certify {
+            return Ok(None);
+        }
+        let timeout = match self.certify_timeout {
+            0.0 => None,
+            s if s.is_finite() && s > 0.0 => Some(std::time::Duration::from_secs_f64(s)),
+            s => {
+                return Err(Error::Usage(format!(
+                    "--certify-timeout must be a non-negative number of seconds, not {s}"
+                )))
+            }
+        };
+        let checker = crate::certify::Checker::new(&self.certify_checker)?;
+        Ok(Some(crate::certify::Options { checker, timeout, temp_dir: None }))
+    }
+}

@@ -7,6 +7,7 @@
 //! | 2 | usage error, bad input file, I/O error |
 //! | 3 | the SAT solver failed: crashed, was killed, printed garbage or a wrong model |
 //! | 4 | a limit was reached (time, iterations, formula size) before an answer |
+//! | 5 | `--certify`: the plan is written, but its lower bound is not certified |
 //! | 130 / 143 | interrupted by SIGINT / SIGTERM |
 //!
 //! A broken pipe on stdout is not an error: the reader has all it wanted, exit 0.
@@ -26,6 +27,8 @@ pub mod exit {
     pub const SOLVER: u8 = 3;
     /// A limit was reached before an answer.
     pub const LIMIT: u8 = 4;
+    /// A certified bound was asked for and not every refutation checked.
+    pub const NOT_CERTIFIED: u8 = 5;
     /// Interrupted by SIGINT.
     pub const SIGINT: u8 = 130;
     /// Interrupted by SIGTERM.
@@ -65,6 +68,9 @@ pub enum Error {
     /// The SAT solver gave no trustworthy answer (or reached its time limit).
     #[error(transparent)]
     Solver(#[from] SolverError),
+    /// The proof checker `--certify` needs cannot be used.
+    #[error(transparent)]
+    Checker(#[from] crate::certify::CheckError),
 }
 
 impl Error {
@@ -72,7 +78,7 @@ impl Error {
     #[must_use]
     pub fn exit_code(&self) -> u8 {
         match self {
-            Error::Input(_) | Error::Io { .. } | Error::Usage(_) => exit::ERROR,
+            Error::Input(_) | Error::Io { .. } | Error::Usage(_) | Error::Checker(_) => exit::ERROR,
             Error::Unsolvable(_) | Error::InvalidPlan(_) => exit::NO,
             Error::Limit(_) => exit::LIMIT,
             Error::Decode(_) => exit::SOLVER,

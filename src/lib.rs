@@ -13,12 +13,14 @@
 pub mod algorithm;
 pub mod amo;
 pub mod cardinality;
+pub mod certify;
 pub mod cli;
 pub mod cnf;
 pub mod decode;
 pub mod distances;
 pub mod encode;
 pub mod error;
+pub mod export;
 pub mod graph;
 pub mod header;
 pub mod instance;

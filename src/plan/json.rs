@@ -45,6 +45,8 @@ struct RawPlan {
     solver: Option<String>,
     #[serde(default)]
     iterations: Option<Vec<Iteration>>,
+    #[serde(default)]
+    certified: Option<bool>,
 }
 
 #[derive(Deserialize)]
@@ -176,7 +178,12 @@ pub(crate) fn parse(text: &str, path: &str, instance: &Instance) -> Result<PlanF
             return Err(invalid(&[Step::Key("algorithm")], "algorithm bounded needs an eps".into()));
         }
     }
-    let meta = Meta { model: raw.model, solver: raw.solver, iterations: raw.iterations.unwrap_or_default() };
+    let meta = Meta {
+        model: raw.model,
+        solver: raw.solver,
+        iterations: raw.iterations.unwrap_or_default(),
+        certified: raw.certified,
+    };
     Ok(assemble(places, claims, meta))
 }
 
@@ -229,6 +236,9 @@ pub(crate) fn write(plan: &Plan, instance: &Instance) -> String {
     let _ = writeln!(out, "  \"eps\": {},", c.eps.map_or_else(|| "null".to_owned(), |e| e.to_string()));
     let _ = writeln!(out, "  \"model\": {},", string(m.model.map(Model::name)));
     let _ = writeln!(out, "  \"solver\": {},", string(m.solver.as_deref()));
+    if let Some(certified) = m.certified {
+        let _ = writeln!(out, "  \"certified\": {certified},");
+    }
     out.push_str("  \"iterations\": [");
     for (i, it) in m.iterations.iter().enumerate() {
         out.push_str(if i == 0 { "\n    " } else { ",\n    " });
@@ -417,6 +427,8 @@ mod tests {
             encode_seconds: 0.25,
             solve_seconds: 1.5,
             answer: Answer::Sat,
+            certified: None,
+            certificate: None,
         });
         let text = plan.to_json(&inst);
         insta::assert_snapshot!(text, @r#"
@@ -467,7 +479,7 @@ mod tests {
         let inst = grid();
         let cases = [
             ("{\"agents\": [\n  {\"path\": [[0,0], [1]]}]}", "p.json:2:22: invalid length 1, expected a cell [x, y] or a vertex id"),
-            ("{\"agents\": [], \"sum_of_cost\": 3}", "p.json:1:28: unknown field `sum_of_cost`, expected one of `agents`, `sum_of_costs`, `makespan`, `lower_bound`, `algorithm`, `eps`, `model`, `solver`, `iterations`"),
+            ("{\"agents\": [], \"sum_of_cost\": 3}", "p.json:1:28: unknown field `sum_of_cost`, expected one of `agents`, `sum_of_costs`, `makespan`, `lower_bound`, `algorithm`, `eps`, `model`, `solver`, `iterations`, `certified`"),
             ("{\"agents\": [\n {\"path\": []}]}", "p.json:2:11: agents[0].path: expected at least one position (the agent's start at t=0)"),
             ("{\"agents\": [\n {\"start\": [0,1], \"path\": [[0,0]]}]}", "p.json:2:12: agents[0].start: (0,1) is not the start of agent 0, which is (0,0)"),
             ("{\"agents\": [{\"path\": [3]}]}", "p.json:1:23: agents[0].path[0]: expected a cell [x, y] (the instance is a grid map), found vertex id 3"),

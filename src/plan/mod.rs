@@ -84,6 +84,11 @@ pub struct Meta {
     /// One entry per formula solved, in order.
     #[serde(default)]
     pub iterations: Vec<Iteration>,
+    /// Under `--certify`: whether the lower bound is certified, i.e. every UNSAT
+    /// iteration has a DRAT refutation an independent checker accepted. `None`:
+    /// certification was not asked for.
+    #[serde(default)]
+    pub certified: Option<bool>,
 }
 
 /// One solved formula F(mu, Delta') of the search.
@@ -106,6 +111,28 @@ pub struct Iteration {
     pub solve_seconds: f64,
     /// The solver's answer.
     pub answer: Answer,
+    /// Under `--certify`, for an UNSAT iteration: whether its DRAT refutation was
+    /// checked and accepted. Absent otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub certified: Option<bool>,
+    /// Under `--certify`, for an UNSAT iteration: how the refutation was checked, or why
+    /// it could not be.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub certificate: Option<Certificate>,
+}
+
+/// How one UNSAT answer was checked (see `docs/certify.md`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Certificate {
+    /// The proof checker, e.g. `rate`; `none` if no check could run.
+    pub checker: String,
+    /// Size of the proof the solver wrote, in bytes; `None` if it wrote none.
+    pub proof_bytes: Option<u64>,
+    /// Wall-clock seconds the check took.
+    pub check_seconds: f64,
+    /// The checker's verdict (`s VERIFIED`, `s NOT VERIFIED`) or why there is none.
+    pub verdict: String,
 }
 
 /// A SAT solver's definite answer.

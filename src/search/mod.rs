@@ -163,6 +163,8 @@ pub fn run(
             encode_seconds,
             solve_seconds,
             answer: if matches!(answer, Answer::Sat(_)) { plan::Answer::Sat } else { plan::Answer::Unsat },
+            certified: None,
+            certificate: None,
         };
         progress(Event::Finished(&iteration));
         iterations.push(iteration);

@@ -1,0 +1,445 @@
+//! # Benchmark families: the formulas around each optimum, as competition files
+//!
+//! [`Exporter`] sits between the Delta loop and the solver (it is a [`Solve`] that
+//! forwards every call) and keeps the formulas that matter for SAT benchmarking: the
+//! last UNSAT iteration and the first SAT one, the two that bracket the optimum, or
+//! every iteration with [`Options::all`]. Each is written with its header
+//! ([`crate::header::comments`], generator and command line first) by
+//! [`Cnf::write_dimacs`], so it is competition-clean: comments only before an exact
+//! p-line, no repeated literal, no tautology. Files are xz-compressed
+//! (`NAME.cnf.xz`, liblzma through the `xz2` crate), written to a temp file in the
+//! export directory and renamed when complete.
+//!
+//! [`Exporter::finish`] merges the run's entries into the directory's manifest
+//! (`manifest.json`, `manifest.csv`: file, status, size, solve seconds with the run's
+//! solver, [GBD hash](hash)) and rewrites the family description `DESCRIPTION.md`
+//! ([`describe`]), so a list of instances is one `mapf-drive --export DIR` per instance
+//! (docs/export.md).
+//!
+//! What it does not do: it never changes a formula or an answer, and a formula whose
+//! status is unknown (the solver timed out) is not exported.
+
+pub mod describe;
+pub mod hash;
+pub mod manifest;
+
+pub use manifest::{Entry, Manifest};
+
+use crate::algorithm::{Algorithm, Eps};
+use crate::cnf::Cnf;
+use crate::error::{Error, Result};
+use crate::header;
+use crate::instance::{Instance, Origin};
+use crate::plan;
+use crate::search::Config;
+use crate::solver::{Answer, Limits, Solve, SolverError};
+use std::io::{self, BufWriter, Write};
+use std::os::unix::fs::PermissionsExt;
+use std::path::{Path, PathBuf};
+use std::sync::mpsc;
+use std::thread;
+use std::time::Instant;
+
+/// The default xz preset: level 1 compresses MDD-SAT formulas to about 17% in about a
+/// second per 16 MB; level 6 gains a third more and takes 30 times longer.
+pub const DEFAULT_XZ_LEVEL: u32 = 1;
+
+/// What to export and where.
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// The export directory (created if missing).
+    pub dir: PathBuf,
+    /// Export every iteration, not only the last UNSAT and the first SAT one.
+    pub all: bool,
+    /// Keep only formulas the solver needed at least this many seconds for.
+    pub min_seconds: Option<f64>,
+    /// Keep only formulas the solver needed at most this many seconds for.
+    pub max_seconds: Option<f64>,
+    /// xz preset, 0..=9.
+    pub xz_level: u32,
+}
+
+/// What names a family's files: the instance and the search parameters that shape
+/// every formula.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Family {
+    /// The map's file stem (for a JSON graph, the graph's).
+    pub map: String,
+    /// The scen's file stem (`graph` for a JSON graph).
+    pub scen: String,
+    /// Number of agents.
+    pub agents: usize,
+    /// Conflict model name.
+    pub model: String,
+    /// Algorithm name.
+    pub algorithm: String,
+    /// eps of the bounded algorithm.
+    pub eps: Option<Eps>,
+    /// Non-default encoding choices, as name suffixes (`totalizer`, `ladder`, `one-position`).
+    pub variant: Vec<String>,
+}
+
+impl Family {
+    /// Returns the family of `instance` searched with `config`.
+    #[must_use]
+    pub fn new(instance: &Instance, config: &Config) -> Family {
+        let stem = |p: &Path| p.file_stem().map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+        let (map, scen) = match &instance.origin {
+            Origin::MovingAi { map, scen } => (stem(map), stem(scen)),
+            Origin::Json { path } => (stem(path), "graph".to_owned()),
+            Origin::Memory => ("memory".to_owned(), "memory".to_owned()),
+        };
+        let mut variant = Vec::new();
+        if config.cardinality != crate::cardinality::Cardinality::default() {
+            variant.push(config.cardinality.name().to_owned());
+        }
+        if config.amo != crate::amo::Amo::BySize {
+            variant.push(config.amo.name().to_owned());
+        }
+        if config.one_position {
+            variant.push("one-position".to_owned());
+        }
+        Family {
+            map,
+            scen,
+            agents: instance.agents.len(),
+            model: config.model.name().to_owned(),
+            algorithm: config.algorithm.name().to_owned(),
+            eps: (config.algorithm == Algorithm::Bounded).then_some(config.eps),
+            variant,
+        }
+    }
+
+    /// Returns the file name of iteration `delta`:
+    /// `MAP.SCEN.kK.MODEL.ALGORITHM[-epsE][.VARIANT...].dDELTA.cnf.xz`, with every
+    /// character outside `[A-Za-z0-9_+-]` of a part replaced by `_`.
+    #[must_use]
+    pub fn file_name(&self, delta: u64) -> String {
+        let clean = |s: &str| -> String {
+            s.chars().map(|c| if c.is_ascii_alphanumeric() || "_+-".contains(c) { c } else { '_' }).collect()
+        };
+        let algorithm = match self.eps {
+            // An eps prints as a decimal: digits and one point.
+            Some(eps) => format!("{}-eps{eps}", clean(&self.algorithm)),
+            None => clean(&self.algorithm),
+        };
+        let mut parts =
+            vec![clean(&self.map), clean(&self.scen), format!("k{}", self.agents), clean(&self.model)];
+        parts.push(algorithm);
+        parts.extend(self.variant.iter().map(|v| clean(v)));
+        parts.push(format!("d{delta}"));
+        format!("{}.cnf.xz", parts.join("."))
+    }
+}
+
+/// A formula held back until the next answer shows whether it is the last UNSAT one.
+struct Held {
+    cnf: Cnf,
+    comments: Vec<String>,
+    seconds: f64,
+}
+
+/// One formula for the writer thread.
+struct Job {
+    cnf: Cnf,
+    comments: Vec<String>,
+    path: PathBuf,
+    level: u32,
+    entry: Entry,
+}
+
+/// The writer thread: it compresses and writes formulas while the search goes on, so
+/// that the loop's solve times do not include the export.
+struct Writer {
+    jobs: mpsc::Sender<Job>,
+    done: thread::JoinHandle<(Vec<Entry>, Option<Error>)>,
+}
+
+impl Writer {
+    fn start() -> Writer {
+        let (jobs, queue) = mpsc::channel::<Job>();
+        let done = thread::spawn(move || {
+            let mut entries = Vec::new();
+            for mut job in queue {
+                match write_xz(&job.path, &job.cnf, &job.comments, job.level) {
+                    Ok(bytes) => {
+                        job.entry.bytes = bytes;
+                        job.entry.hash = hash::of_cnf(&job.cnf);
+                        entries.push(job.entry);
+                    }
+                    // The first failure ends the export; the rest of the queue is dropped.
+                    Err(e) => return (entries, Some(Error::io(job.path.display().to_string(), e))),
+                }
+            }
+            (entries, None)
+        });
+        Writer { jobs, done }
+    }
+
+    /// Waits for every queued formula; returns the entries written and the first error.
+    fn join(self) -> (Vec<Entry>, Option<Error>) {
+        drop(self.jobs);
+        self.done.join().unwrap_or_else(|_| {
+            (Vec::new(), Some(Error::io("export", io::Error::other("the export writer thread panicked"))))
+        })
+    }
+}
+
+/// A [`Solve`] that forwards every call to `inner` and exports the formulas around
+/// the optimum (see the module documentation). With no [`Options`] it only forwards.
+pub struct Exporter<'a> {
+    inner: &'a mut dyn Solve,
+    options: Option<Options>,
+    family: Family,
+    held: Option<Held>,
+    writer: Option<Writer>,
+    /// Formulas left out by the hardness window: (file, seconds).
+    skipped: Vec<(String, f64)>,
+}
+
+/// What [`Exporter::finish`] did.
+#[derive(Debug, Clone)]
+pub struct Summary {
+    /// The entries written by this run.
+    pub written: Vec<Entry>,
+    /// Formulas left out by the hardness window: (file, seconds).
+    pub skipped: Vec<(String, f64)>,
+    /// Entries in the directory's manifest after the merge.
+    pub total: usize,
+    /// The export directory.
+    pub dir: PathBuf,
+}
+
+impl Summary {
+    /// Returns the one-line report: what was written where.
+    #[must_use]
+    pub fn line(&self) -> String {
+        let mut line = format!(
+            "exported {} formula(s) to {} (manifest: {} entries)",
+            self.written.len(),
+            self.dir.display(),
+            self.total
+        );
+        if !self.skipped.is_empty() {
+            let what: Vec<String> = self.skipped.iter().map(|(f, s)| format!("{f} {s:.3}s")).collect();
+            line.push_str(&format!("; outside the hardness window: {}", what.join(", ")));
+        }
+        line
+    }
+}
+
+impl<'a> Exporter<'a> {
+    /// Returns an exporter of `family`'s formulas in front of `inner`; `None` exports
+    /// nothing.
+    ///
+    /// # Errors
+    /// [`Error::Io`] if the directory cannot be created; [`Error::Usage`] for an xz
+    /// level above 9 or an empty hardness window.
+    pub fn new(inner: &'a mut dyn Solve, options: Option<Options>, family: Family) -> Result<Exporter<'a>> {
+        if let Some(options) = &options {
+            if options.xz_level > 9 {
+                return Err(Error::Usage(format!(
+                    "--export-xz-level must be 0..=9, not {}",
+                    options.xz_level
+                )));
+            }
+            if let (Some(lo), Some(hi)) = (options.min_seconds, options.max_seconds) {
+                if lo > hi {
+                    return Err(Error::Usage(format!(
+                        "--export-min-seconds {lo} is above --export-max-seconds {hi}: nothing could be exported"
+                    )));
+                }
+            }
+            std::fs::create_dir_all(&options.dir)
+                .map_err(|e| Error::io(options.dir.display().to_string(), e))?;
+        }
+        let writer = options.is_some().then(Writer::start);
+        Ok(Exporter { inner, options, family, held: None, writer, skipped: Vec::new() })
+    }
+
+    /// Queues one formula with its known status for writing, or notes that the
+    /// hardness window leaves it out.
+    fn export(&mut self, cnf: Cnf, comments: Vec<String>, status: plan::Answer, seconds: f64) {
+        let (Some(options), Some(writer)) = (&self.options, &self.writer) else { return };
+        let num = |name: &str| header::param(&comments, name).and_then(|v| v.parse::<u64>().ok());
+        let delta = num("delta").unwrap_or_default();
+        let file = self.family.file_name(delta);
+        let wanted = options.min_seconds.map_or(true, |lo| seconds >= lo)
+            && options.max_seconds.map_or(true, |hi| seconds <= hi);
+        if !wanted {
+            self.skipped.push((file, seconds));
+            return;
+        }
+        let entry = Entry {
+            file: file.clone(),
+            status,
+            variables: u64::from(cnf.num_vars()),
+            clauses: cnf.num_clauses() as u64,
+            solve_seconds: seconds,
+            solver: self.inner.name(),
+            hash: String::new(),
+            bytes: 0,
+            map: self.family.map.clone(),
+            scen: self.family.scen.clone(),
+            agents: self.family.agents as u64,
+            model: self.family.model.clone(),
+            algorithm: self.family.algorithm.clone(),
+            eps: self.family.eps.map(|e| e.to_string()),
+            delta,
+            mu: num("mu").unwrap_or_default(),
+            delta_prime: num("delta_prime"),
+            certified: None,
+        };
+        let path = options.dir.join(&file);
+        // A send fails only if the writer stopped at an error, which `finish` reports.
+        let _ = writer.jobs.send(Job { cnf, comments, path, level: options.xz_level, entry });
+    }
+
+    /// Takes an answer: exports what it settles and holds what it may settle later.
+    fn answered(&mut self, cnf: &Cnf, comments: &[String], answer: &Answer, seconds: f64) {
+        let Some(options) = &self.options else { return };
+        match answer {
+            Answer::Unsat if options.all => {
+                self.export(cnf.clone(), comments.to_vec(), plan::Answer::Unsat, seconds);
+            }
+            Answer::Unsat => {
+                self.held = Some(Held { cnf: cnf.clone(), comments: comments.to_vec(), seconds });
+            }
+            Answer::Sat(_) => {
+                if let Some(h) = self.held.take() {
+                    self.export(h.cnf, h.comments, plan::Answer::Unsat, h.seconds);
+                }
+                self.export(cnf.clone(), comments.to_vec(), plan::Answer::Sat, seconds);
+            }
+        }
+    }
+
+    /// Waits for the formulas to be written, merges this run's entries into the
+    /// manifest, rewrites the description, and returns what was exported (`None` if
+    /// nothing was asked for); `certified(delta)` tells whether iteration Delta's
+    /// refutation was checked.
+    ///
+    /// A held UNSAT formula with no SAT after it (the search stopped at a limit) is
+    /// written too: its status is known.
+    ///
+    /// # Errors
+    /// The first error writing a formula (the manifest then keeps the entries written
+    /// before it), or [`Error::Io`] / [`Error::Input`] for the manifest.
+    pub fn finish(mut self, certified: impl Fn(u64) -> Option<bool>) -> Result<Option<Summary>> {
+        let Some(dir) = self.options.as_ref().map(|o| o.dir.clone()) else { return Ok(None) };
+        if let Some(h) = self.held.take() {
+            self.export(h.cnf, h.comments, plan::Answer::Unsat, h.seconds);
+        }
+        let (mut entries, error) = match self.writer.take() {
+            Some(w) => w.join(),
+            None => (Vec::new(), None),
+        };
+        for e in &mut entries {
+            if e.status == plan::Answer::Unsat {
+                e.certified = certified(e.delta);
+            }
+        }
+        let mut manifest = Manifest::read(&dir)?;
+        manifest.merge(entries.clone());
+        manifest.write(&dir)?;
+        let description = describe::render(&manifest);
+        write_atomic(&dir.join(describe::FILE), description.as_bytes())?;
+        if let Some(e) = error {
+            return Err(e);
+        }
+        Ok(Some(Summary { written: entries, skipped: self.skipped, total: manifest.entries.len(), dir }))
+    }
+}
+
+impl Solve for Exporter<'_> {
+    fn name(&self) -> String {
+        self.inner.name()
+    }
+
+    fn solve(&mut self, cnf: &Cnf, comments: &[String], limits: &Limits) -> Result<Answer, SolverError> {
+        let t0 = Instant::now();
+        let answer = self.inner.solve(cnf, comments, limits)?;
+        self.answered(cnf, comments, &answer, t0.elapsed().as_secs_f64());
+        Ok(answer)
+    }
+
+    fn writes_proofs(&self) -> bool {
+        self.inner.writes_proofs()
+    }
+
+    fn solve_proving(
+        &mut self,
+        cnf: &Cnf,
+        comments: &[String],
+        limits: &Limits,
+        proof: &Path,
+    ) -> Result<Answer, SolverError> {
+        let t0 = Instant::now();
+        let answer = self.inner.solve_proving(cnf, comments, limits, proof)?;
+        self.answered(cnf, comments, &answer, t0.elapsed().as_secs_f64());
+        Ok(answer)
+    }
+}
+
+/// Writes `cnf` with `comments` xz-compressed (preset `level`) to `path` through a
+/// temp file beside it, renamed into place when complete; returns the file's size.
+///
+/// # Errors
+/// Any I/O or compression error; no file is left at `path` then.
+pub fn write_xz(path: &Path, cnf: &Cnf, comments: &[String], level: u32) -> io::Result<u64> {
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let mut tmp = tempfile::Builder::new().prefix(".mapf-sat-").suffix(".tmp").tempfile_in(dir)?;
+    {
+        let mut out = BufWriter::with_capacity(1 << 16, xz2::write::XzEncoder::new(tmp.as_file_mut(), level));
+        cnf.write_dimacs(comments, &mut out)?;
+        out.into_inner().map_err(io::IntoInnerError::into_error)?.finish()?;
+    }
+    tmp.as_file().sync_all()?;
+    tmp.as_file().set_permissions(std::fs::Permissions::from_mode(0o644))?;
+    let bytes = tmp.as_file().metadata()?.len();
+    tmp.persist(path).map_err(|e| e.error)?;
+    Ok(bytes)
+}
+
+/// Writes `bytes` to `path` through a temp file beside it, renamed when complete.
+///
+/// # Errors
+/// [`Error::Io`] naming `path`.
+pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let name = path.display().to_string();
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let fail = |e: io::Error| Error::io(name.clone(), e);
+    let mut tmp =
+        tempfile::Builder::new().prefix(".mapf-sat-").suffix(".tmp").tempfile_in(dir).map_err(fail)?;
+    tmp.write_all(bytes).map_err(fail)?;
+    tmp.as_file().set_permissions(std::fs::Permissions::from_mode(0o644)).map_err(fail)?;
+    tmp.persist(path).map_err(|e| fail(e.error))?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn file_names_carry_the_parameters() {
+        let mut f = Family {
+            map: "random-32-32-10".into(),
+            scen: "random-32-32-10-random-1".into(),
+            agents: 20,
+            model: "standard".into(),
+            algorithm: "optimal".into(),
+            eps: None,
+            variant: vec![],
+        };
+        assert_eq!(f.file_name(1), "random-32-32-10.random-32-32-10-random-1.k20.standard.optimal.d1.cnf.xz");
+        f.algorithm = "bounded".into();
+        f.eps = Some("0.1".parse().unwrap());
+        f.variant = vec!["totalizer".into()];
+        f.map = "my map".into();
+        assert_eq!(
+            f.file_name(0),
+            "my_map.random-32-32-10-random-1.k20.standard.bounded-eps0.1.totalizer.d0.cnf.xz"
+        );
+    }
+}
