@@ -8,6 +8,10 @@ mod reference;
 mod bad_input;
 // encode: snapshots and semantic checks of the formulas.
 mod encode;
+// export: mapf-drive --export, the files, the manifest, the GBD hash.
+mod export;
+// certify: mapf-drive --certify with real solvers and checkers, tampered proofs.
+mod certify;
 // encodings: truth tables of every at-most-one and cardinality encoding.
 mod encodings;
 // solver: presets against real solver processes.

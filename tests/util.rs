@@ -14,6 +14,8 @@ pub fn fixture(rel: &str) -> PathBuf {
 pub fn bin(name: &str) -> Command {
     let path = match name {
         "mapf-encode" => env!("CARGO_BIN_EXE_mapf-encode"),
+        "mapf-drive" => env!("CARGO_BIN_EXE_mapf-drive"),
+        "mapf-validate" => env!("CARGO_BIN_EXE_mapf-validate"),
         other => panic!("unknown binary {other}"),
     };
     let mut cmd = Command::new(path);

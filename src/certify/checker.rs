@@ -163,10 +163,15 @@ impl Checker {
     }
 }
 
-/// Returns the last 3 non-empty lines of `stdout`, then of `stderr`, joined by ` / `.
+/// Returns the last 3 lines of `stdout`, then of `stderr`, that are neither empty nor
+/// statistics (`c name: number`), joined by ` / `.
 fn last_lines(stdout: &str, stderr: &str) -> String {
+    let statistic = |l: &str| {
+        l.starts_with("c ") && l.rsplit_once(':').is_some_and(|(_, v)| v.trim().parse::<f64>().is_ok())
+    };
     let pick = |text: &str| {
-        let lines: Vec<&str> = text.lines().map(str::trim).filter(|l| !l.is_empty()).collect();
+        let lines: Vec<&str> =
+            text.lines().map(str::trim).filter(|l| !l.is_empty() && !statistic(l)).collect();
         lines.get(lines.len().saturating_sub(3)..).unwrap_or_default().join(" / ")
     };
     [pick(stdout), pick(stderr)].into_iter().filter(|s| !s.is_empty()).collect::<Vec<_>>().join(" / ")
@@ -201,5 +206,9 @@ mod tests {
         assert!(matches!(Checker::new("lrat-check"), Err(CheckError::Unknown(_))));
         assert!(matches!(Checker::new("/no/such/rate"), Err(CheckError::NotFound { .. })));
         assert_eq!(last_lines("a\n\nb\nc\nd\n", "e"), "b / c / d / e");
+        assert_eq!(
+            last_lines("c x:1 conflict\nc memory (MB):   0\ns NOT VERIFIED\n", ""),
+            "c x:1 conflict / s NOT VERIFIED"
+        );
     }
 }

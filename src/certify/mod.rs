@@ -174,7 +174,8 @@ pub fn apply(records: &[Record], iterations: &mut [Iteration]) -> bool {
         let record = records.iter().find(|r| r.delta == it.delta);
         // The loop timed the whole call, check included: move the check's share out.
         if let Some(r) = record {
-            it.solve_seconds = (it.solve_seconds - r.certificate.check_seconds).max(0.0);
+            let seconds = (it.solve_seconds - r.certificate.check_seconds).max(0.0);
+            it.solve_seconds = (seconds * 1e6).round() / 1e6;
         }
         it.certified = Some(record.is_some_and(|r| r.certified));
         it.certificate = Some(record.map_or_else(

@@ -1,0 +1,183 @@
+//! `mapf-drive --certify`: certified runs with kissat and cadical checked by rate,
+//! tampered proofs caught, the embedded solver and a missing checker reported, and
+//! the checker's verdicts on good and damaged proofs directly.
+
+use crate::util::{bin, require_solver, run};
+use mapf_sat::certify::{Checker, Verdict};
+use serde_json::Value;
+use std::path::Path;
+
+/// random-32-32-10-random-1 with 50 agents: Delta 0..4 are UNSAT, Delta 5 SAT.
+const SCEN: &str = "fixtures/random-32-32-10-random-1.scen";
+
+struct Drive {
+    code: i32,
+    stderr: String,
+    plan: Option<Value>,
+}
+
+/// Runs mapf-drive --certify on `agents` agents of SCEN with `solver` and `extra` flags.
+fn certify(solver: &str, agents: &str, extra: &[&str]) -> Drive {
+    let dir = tempfile::tempdir().unwrap();
+    let plan = dir.path().join("plan.json");
+    let mut cmd = bin("mapf-drive");
+    cmd.args(["--scen", SCEN, "--agents", agents, "--solver", solver, "--certify", "-o"])
+        .arg(&plan)
+        .args(extra);
+    let out = run(&mut cmd, b"");
+    let plan = std::fs::read_to_string(&plan).ok().map(|t| serde_json::from_str(&t).expect("plan JSON"));
+    Drive {
+        code: out.status.code().unwrap_or(-1),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+        plan,
+    }
+}
+
+/// Returns the UNSAT iterations of a plan.
+fn unsat(plan: &Value) -> Vec<&Value> {
+    plan["iterations"].as_array().unwrap().iter().filter(|it| it["answer"] == "UNSAT").collect()
+}
+
+/// Runs mapf-validate on `plan` (written back to a file): the certificate fields read.
+fn validates(plan: &Value, agents: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("plan.json");
+    std::fs::write(&path, serde_json::to_string_pretty(plan).unwrap()).unwrap();
+    let out = run(bin("mapf-validate").args(["--scen", SCEN, "--agents", agents]).arg(&path), b"");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+}
+
+fn certified_with(solver: &str) {
+    if !require_solver(solver) || !require_solver("rate") {
+        return;
+    }
+    let d = certify(solver, "50", &[]);
+    assert_eq!(d.code, 0, "{}", d.stderr);
+    let plan = d.plan.unwrap();
+    assert_eq!(plan["certified"], true);
+    let unsat = unsat(&plan);
+    assert_eq!(unsat.len(), 5);
+    for it in &unsat {
+        assert_eq!(it["certified"], true, "{it}");
+        assert_eq!(it["certificate"]["verdict"], "s VERIFIED", "{it}");
+        assert!(it["certificate"]["checker"].as_str().unwrap().starts_with("rate"), "{it}");
+        assert!(it["certificate"]["proof_bytes"].as_u64().unwrap() > 0, "{it}");
+    }
+    let sat = plan["iterations"].as_array().unwrap().last().unwrap();
+    assert_eq!(sat["answer"], "SAT");
+    assert!(sat.get("certified").is_none(), "a SAT iteration needs no refutation: {sat}");
+    assert!(d.stderr.contains("lower bound 1118 certified: 5 UNSAT iteration(s)"), "{}", d.stderr);
+    validates(&plan, "50");
+}
+
+#[test]
+fn certified_with_kissat() {
+    certified_with("kissat");
+}
+
+#[test]
+fn certified_with_cadical() {
+    certified_with("cadical");
+}
+
+/// A solver double that damages its proofs after a correct UNSAT answer.
+fn tampered(script: &str, verdict_starts: &str) {
+    if !require_solver("kissat") || !require_solver("rate") {
+        return;
+    }
+    let d = certify(&format!("sh fixtures/certify/{script} {{}} {{proof}}"), "20", &[]);
+    assert_eq!(d.code, 5, "exit 5: plan written, bound not certified\n{}", d.stderr);
+    let plan = d.plan.expect("the plan is still written");
+    assert_eq!(plan["certified"], false);
+    assert_eq!(plan["lower_bound"], 474);
+    let unsat = unsat(&plan);
+    assert_eq!(unsat.len(), 1);
+    assert_eq!(unsat[0]["certified"], false);
+    let verdict = unsat[0]["certificate"]["verdict"].as_str().unwrap();
+    assert!(verdict.starts_with(verdict_starts), "{verdict}");
+    assert!(d.stderr.contains("lower bound 474 NOT certified:\n  Delta 0: "), "{}", d.stderr);
+    validates(&plan, "20");
+}
+
+#[test]
+fn truncated_proof_is_caught() {
+    tampered("truncate.sh", "rejected: ");
+}
+
+#[test]
+fn forged_proof_is_caught() {
+    tampered("forge.sh", "rejected: ");
+}
+
+#[test]
+fn embedded_solver_is_not_certified() {
+    if !require_solver("rate") {
+        return;
+    }
+    let d = certify("embedded", "20", &[]);
+    assert_eq!(d.code, 5, "{}", d.stderr);
+    assert!(d.stderr.contains("warning: --certify: solver `embedded` writes no DRAT proof"), "{}", d.stderr);
+    let plan = d.plan.unwrap();
+    assert_eq!(plan["certified"], false);
+    assert_eq!(
+        unsat(&plan)[0]["certificate"]["verdict"],
+        "not checked: solver `embedded` writes no DRAT proof"
+    );
+}
+
+#[test]
+fn a_missing_checker_fails_before_the_search() {
+    let d = certify("embedded", "20", &["--certify-checker", "/no/such/rate"]);
+    assert_eq!(d.code, 2, "{}", d.stderr);
+    assert!(d.stderr.contains("proof checker `/no/such/rate` not found"), "{}", d.stderr);
+    assert!(d.plan.is_none());
+    let d = certify("embedded", "20", &["--certify-checker", "lrat-check"]);
+    assert_eq!(d.code, 2, "{}", d.stderr);
+    assert!(d.stderr.contains("unknown proof checker"), "{}", d.stderr);
+}
+
+#[test]
+fn without_certify_the_plan_has_no_certificate_fields() {
+    let dir = tempfile::tempdir().unwrap();
+    let plan = dir.path().join("plan.json");
+    let out = run(bin("mapf-drive").args(["--scen", SCEN, "--agents", "20", "-o"]).arg(&plan), b"");
+    assert!(out.status.success());
+    let text = std::fs::read_to_string(&plan).unwrap();
+    assert!(!text.contains("certif"), "{text}");
+}
+
+/// Writes an UNSAT formula and kissat's binary DRAT proof of it into `dir`.
+fn unsat_with_proof(dir: &Path) -> (std::path::PathBuf, std::path::PathBuf) {
+    let cnf = dir.join("f.cnf");
+    let out =
+        run(bin("mapf-encode").args(["--scen", SCEN, "--agents", "50", "--delta", "3", "-o"]).arg(&cnf), b"");
+    assert!(out.status.success());
+    let proof = dir.join("f.drat");
+    let status = std::process::Command::new("kissat").arg("-q").arg(&cnf).arg(&proof).status().unwrap();
+    assert_eq!(status.code(), Some(20));
+    (cnf, proof)
+}
+
+#[test]
+fn checker_verdicts_on_good_and_damaged_proofs() {
+    if !require_solver("kissat") || !require_solver("rate") {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let (cnf, proof) = unsat_with_proof(dir.path());
+    let rate = Checker::new("rate").unwrap();
+    assert!(rate.label().starts_with("rate "), "{}", rate.label());
+    assert_eq!(rate.check(&cnf, &proof, None).unwrap(), Verdict::Verified);
+
+    let bytes = std::fs::read(&proof).unwrap();
+    let cut = dir.path().join("cut.drat");
+    std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
+    assert!(
+        matches!(rate.check(&cnf, &cut, None).unwrap(), Verdict::Rejected(why) if why.contains("NOT VERIFIED"))
+    );
+    let empty = dir.path().join("empty.drat");
+    std::fs::write(&empty, b"").unwrap();
+    assert!(matches!(rate.check(&cnf, &empty, None).unwrap(), Verdict::Rejected(_)));
+    // A proof that does not exist is no verdict at all.
+    assert!(rate.check(&cnf, &dir.path().join("none.drat"), None).is_err());
+}

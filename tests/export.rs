@@ -1,0 +1,191 @@
+//! `mapf-drive --export`: the files around the optimum, their names and cleanliness,
+//! the manifest and its GBD hashes, the hardness window, merging runs, and the xz
+//! files as the system's `xz` reads them.
+
+use crate::util::{bin, kissat, require_solver, run, strict_dimacs};
+use mapf_sat::export::{hash, write_xz, Manifest};
+use std::path::Path;
+use std::process::Command;
+
+/// random-32-32-10-random-1 with 20 agents: Delta 0 is UNSAT, Delta 1 SAT (README).
+const SCEN: &str = "fixtures/random-32-32-10-random-1.scen";
+const D0: &str = "random-32-32-10.random-32-32-10-random-1.k20.standard.optimal.d0.cnf.xz";
+const D1: &str = "random-32-32-10.random-32-32-10-random-1.k20.standard.optimal.d1.cnf.xz";
+
+/// Runs mapf-drive with `args`; returns (exit code, stderr).
+fn drive(args: &[&str]) -> (i32, String) {
+    let out = run(bin("mapf-drive").args(args), b"");
+    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stderr).into_owned())
+}
+
+/// Returns the text of a `.cnf.xz` file as the system's `xz -d` decompresses it.
+fn unxz(path: &Path) -> String {
+    let out = Command::new("xz").arg("-d").arg("-c").arg(path).output().expect("run xz");
+    assert!(out.status.success(), "xz -d {}: {}", path.display(), String::from_utf8_lossy(&out.stderr));
+    String::from_utf8(out.stdout).expect("utf-8")
+}
+
+fn files(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+#[test]
+fn writes_the_two_formulas_around_the_optimum() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("fam");
+    let plan = dir.path().join("plan.json");
+    let (code, err) = drive(&[
+        "--scen",
+        SCEN,
+        "--agents",
+        "20",
+        "--export",
+        out.to_str().unwrap(),
+        "-o",
+        plan.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("exported 2 formula(s)"), "{err}");
+    assert_eq!(files(&out), ["DESCRIPTION.md", "manifest.csv", "manifest.json", D0, D1]);
+
+    let manifest = Manifest::read(&out).unwrap();
+    let statuses: Vec<(&str, &str)> = manifest
+        .entries
+        .iter()
+        .map(|e| (e.file.as_str(), if e.status == mapf_sat::plan::Answer::Sat { "SAT" } else { "UNSAT" }))
+        .collect();
+    assert_eq!(statuses, [(D0, "UNSAT"), (D1, "SAT")]);
+    let have_xz = require_solver("xz");
+    for e in &manifest.entries {
+        assert_eq!(
+            (e.map.as_str(), e.agents, e.model.as_str(), e.algorithm.as_str()),
+            ("random-32-32-10", 20, "standard", "optimal")
+        );
+        assert_eq!(e.solver, "embedded");
+        assert_eq!(e.bytes, std::fs::metadata(out.join(&e.file)).unwrap().len());
+        if !have_xz {
+            continue;
+        }
+        let text = unxz(&out.join(&e.file));
+        // Competition-clean: comments first, exact p-line, no repeats; generator and
+        // command line in the first comment lines.
+        let clauses = strict_dimacs(&text);
+        let mut lines = text.lines();
+        assert!(lines.next().unwrap().starts_with("c mapf-sat "), "{text:.200}");
+        let command = lines.next().unwrap();
+        assert!(command.starts_with("c command ") && command.contains("--export"), "{command}");
+        assert!(clauses.iter().all(|c| c.iter().all(|l| !c.contains(&-l))), "tautology in {}", e.file);
+        assert_eq!(clauses.len() as u64, e.clauses);
+        assert!(text.contains(&format!("\np cnf {} {}\n", e.variables, e.clauses)));
+        assert!(text.contains(&format!("c param delta {}\n", e.delta)));
+        // The manifest's hash is GBD's hash of the file.
+        assert_eq!(hash::of_dimacs(text.as_bytes()).unwrap(), e.hash, "{}", e.file);
+        // And the status is what a second solver says.
+        if require_solver("kissat") {
+            let sat = kissat(text.as_bytes()).is_some();
+            assert_eq!(sat, e.status == mapf_sat::plan::Answer::Sat, "{}", e.file);
+        }
+    }
+    // unxz is the same program under its other name; it must read the files too.
+    if have_xz && require_solver("unxz") {
+        let out = Command::new("unxz").arg("-c").arg(out.join(D1)).output().unwrap();
+        assert!(out.status.success() && out.stdout.starts_with(b"c mapf-sat "));
+    }
+
+    let csv = std::fs::read_to_string(out.join("manifest.csv")).unwrap();
+    let mut rows = csv.lines();
+    assert_eq!(
+        rows.next().unwrap().split(',').take(7).collect::<Vec<_>>(),
+        ["file", "status", "variables", "clauses", "solve_seconds", "solver", "hash"]
+    );
+    assert!(rows.next().unwrap().starts_with(&format!("{D0},UNSAT,")));
+    let description = std::fs::read_to_string(out.join("DESCRIPTION.md")).unwrap();
+    for needle in ["2 formulas (1 SAT, 1 UNSAT)", "random-32-32-10", "MDD-SAT", "| solve time |", D1] {
+        assert!(description.contains(needle), "{needle} not in\n{description}");
+    }
+}
+
+#[test]
+fn export_all_and_the_hardness_window() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("fam");
+    let o = out.to_str().unwrap();
+    let base = ["--scen", SCEN, "--agents", "20", "-o", "/dev/null", "--export", o];
+
+    // No formula takes an hour: the window leaves everything out, and says so.
+    let (code, err) = drive(&[&base[..], &["--export-min-seconds", "3600"]].concat());
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("exported 0 formula(s)") && err.contains("outside the hardness window"), "{err}");
+    assert!(err.contains(D0) && err.contains(D1), "{err}");
+    assert!(Manifest::read(&out).unwrap().entries.is_empty());
+
+    let (code, err) = drive(&[&base[..], &["--export-all", "--export-xz-level", "0"]].concat());
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(Manifest::read(&out).unwrap().entries.len(), 2, "{err}");
+
+    let (code, err) =
+        drive(&[&base[..], &["--export-min-seconds", "5", "--export-max-seconds", "1"]].concat());
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("is above --export-max-seconds"), "{err}");
+    let (code, err) = drive(&[&base[..], &["--export-xz-level", "10"]].concat());
+    assert_eq!(code, 2, "{err}");
+    let (code, err) = drive(&["--scen", SCEN, "--agents", "20", "--export-all"]);
+    assert_eq!(code, 2, "--export-all needs --export: {err}");
+}
+
+#[test]
+fn runs_merge_into_one_manifest() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("fam");
+    let o = out.to_str().unwrap();
+    for (scen, k) in [(SCEN, "20"), ("fixtures/pillar-4-3.scen", "2"), (SCEN, "20")] {
+        let (code, err) = drive(&["--scen", scen, "--agents", k, "-o", "/dev/null", "--export", o]);
+        assert_eq!(code, 0, "{err}");
+    }
+    let manifest = Manifest::read(&out).unwrap();
+    let maps: std::collections::BTreeSet<&str> = manifest.entries.iter().map(|e| e.map.as_str()).collect();
+    assert_eq!(maps.into_iter().collect::<Vec<_>>(), ["pillar-4-3", "random-32-32-10"]);
+    // The repeated run replaced its entries instead of adding them twice.
+    assert_eq!(manifest.entries.iter().filter(|e| e.map == "random-32-32-10").count(), 2);
+    let mut names: Vec<&str> = manifest.entries.iter().map(|e| e.file.as_str()).collect();
+    names.dedup();
+    assert_eq!(names.len(), manifest.entries.len());
+    let description = std::fs::read_to_string(out.join("DESCRIPTION.md")).unwrap();
+    assert!(description.contains("pillar-4-3, random-32-32-10"), "{description}");
+}
+
+#[test]
+fn xz_files_are_renamed_into_place_only_when_complete() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut cnf = mapf_sat::Cnf::new();
+    let (a, b) = (cnf.fresh(), cnf.fresh());
+    cnf.add(&[a, -b]);
+    cnf.add(&[b]);
+    let path = dir.path().join("f.cnf.xz");
+    let bytes = write_xz(&path, &cnf, &["hello".into()], 6).unwrap();
+    assert_eq!(bytes, std::fs::metadata(&path).unwrap().len());
+    assert_eq!(files(dir.path()), ["f.cnf.xz"], "no temp file left");
+    if require_solver("xz") {
+        assert_eq!(unxz(&path), "c hello\np cnf 2 2\n1 -2 0\n2 0\n");
+    }
+    let missing = dir.path().join("no-such-dir").join("g.cnf.xz");
+    assert!(write_xz(&missing, &cnf, &[], 1).is_err());
+    assert_eq!(files(dir.path()), ["f.cnf.xz"]);
+}
+
+#[test]
+fn the_hash_ignores_comments_and_layout_but_not_clauses() {
+    let a = "c one\np cnf 3 2\n1 -2 0\n3 -1 0\n";
+    let b = "c two\nc lines\np cnf 3 2\n  1  -2\n0 3\t-1 0";
+    let c = "p cnf 3 2\n3 -1 0\n1 -2 0\n";
+    let h = |t: &str| hash::of_dimacs(t.as_bytes()).unwrap();
+    assert_eq!(h(a), h(b));
+    assert_ne!(h(a), h(c));
+    let cnf = mapf_sat::cnf::parse_dimacs(a, "a.cnf").unwrap();
+    assert_eq!(hash::of_cnf(&cnf), h(a));
+}
