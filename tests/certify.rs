@@ -181,3 +181,25 @@ fn checker_verdicts_on_good_and_damaged_proofs() {
     // A proof that does not exist is no verdict at all.
     assert!(rate.check(&cnf, &dir.path().join("none.drat"), None).is_err());
 }
+
+#[test]
+fn exported_unsat_formulas_carry_their_certificate() {
+    if !require_solver("kissat") || !require_solver("rate") {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let fam = dir.path().join("fam");
+    let d = certify("kissat", "20", &["--export", fam.to_str().unwrap()]);
+    assert_eq!(d.code, 0, "{}", d.stderr);
+    let manifest = mapf_sat::export::Manifest::read(&fam).unwrap();
+    let flags: Vec<(mapf_sat::plan::Answer, Option<bool>)> =
+        manifest.entries.iter().map(|e| (e.status, e.certified)).collect();
+    assert_eq!(flags, [(mapf_sat::plan::Answer::Unsat, Some(true)), (mapf_sat::plan::Answer::Sat, None)]);
+    let csv = std::fs::read_to_string(fam.join("manifest.csv")).unwrap();
+    assert!(csv.lines().nth(1).unwrap().ends_with(",true"), "{csv}");
+    let description = std::fs::read_to_string(fam.join("DESCRIPTION.md")).unwrap();
+    assert!(
+        description.contains("1 of the 1 UNSAT formulas have a DRAT refutation checked"),
+        "{description}"
+    );
+}

@@ -189,3 +189,38 @@ fn the_hash_ignores_comments_and_layout_but_not_clauses() {
     let cnf = mapf_sat::cnf::parse_dimacs(a, "a.cnf").unwrap();
     assert_eq!(hash::of_cnf(&cnf), h(a));
 }
+
+#[test]
+fn a_search_stopped_at_a_limit_still_exports_its_last_unsat_formula() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("fam");
+    let o = out.to_str().unwrap();
+    let (code, err) =
+        drive(&["--scen", SCEN, "--agents", "20", "--max-delta", "0", "--export", o, "-o", "/dev/null"]);
+    assert_eq!(code, 4, "{err}");
+    let manifest = Manifest::read(&out).unwrap();
+    assert_eq!(manifest.entries.len(), 1);
+    assert_eq!(
+        (manifest.entries[0].file.as_str(), manifest.entries[0].status),
+        (D0, mapf_sat::plan::Answer::Unsat)
+    );
+}
+
+#[test]
+fn help_lists_the_export_and_certify_flags() {
+    let out = run(bin("mapf-drive").arg("--help"), b"");
+    let help = String::from_utf8_lossy(&out.stdout);
+    for flag in [
+        "--export <DIR>",
+        "--export-all",
+        "--export-min-seconds <SECS>",
+        "--export-max-seconds <SECS>",
+        "--export-xz-level <N>",
+        "--certify",
+        "--certify-checker <CHECKER>",
+        "--certify-timeout <SECS>",
+        "5 plan written",
+    ] {
+        assert!(help.contains(flag), "{flag} missing from --help:\n{help}");
+    }
+}
