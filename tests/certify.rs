@@ -203,3 +203,32 @@ fn exported_unsat_formulas_carry_their_certificate() {
         "{description}"
     );
 }
+
+#[cfg(feature = "cadical")]
+#[test]
+fn certified_with_embedded_cadical() {
+    if !require_solver("rate") {
+        return;
+    }
+    let d = certify("embedded-cadical", "50", &[]);
+    assert_eq!(d.code, 0, "{}", d.stderr);
+    let plan = d.plan.unwrap();
+    assert_eq!(plan["certified"], true);
+    assert_eq!(plan["solver"], "embedded-cadical");
+    assert!(unsat(&plan).iter().all(|it| it["certificate"]["verdict"] == "s VERIFIED"), "{plan}");
+    validates(&plan, "50");
+}
+
+#[cfg(not(feature = "cadical"))]
+#[test]
+fn embedded_cadical_needs_its_feature() {
+    let out =
+        run(bin("mapf-drive").args(["--scen", SCEN, "--agents", "20", "--solver", "embedded-cadical"]), b"");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(3), "{stderr}");
+    assert!(
+        stderr
+            .contains("solver `embedded-cadical` is not built in: build mapf-sat with `--features cadical`"),
+        "{stderr}"
+    );
+}

@@ -16,12 +16,16 @@
 //! never [`Answer::Unsat`]. No temp file outlives a call (unless the calling process
 //! itself is killed). Exit codes 10/20 stay inside this module: callers see `Answer`.
 
+#[cfg(feature = "cadical")]
+mod cadical;
 pub mod check;
 mod embedded;
 pub mod output;
 mod presets;
 pub(crate) mod process;
 
+#[cfg(feature = "cadical")]
+pub use cadical::EmbeddedCadical;
 pub use embedded::Embedded;
 pub use presets::{External, Output, Preset, PRESETS};
 pub use process::TERM_GRACE;
@@ -90,6 +94,10 @@ pub trait Solve {
 /// The `--solver` value that names the default solver.
 pub const DEFAULT_SPEC: &str = "embedded";
 
+/// The `--solver` value of the embedded CaDiCaL, which writes DRAT proofs; built only
+/// with the cargo feature `cadical`.
+pub const EMBEDDED_CADICAL: &str = "embedded-cadical";
+
 /// Returns the solver a `--solver` value names: `embedded`, a preset name (see
 /// [`PRESETS`]) or a command line, split on whitespace, in which `{}` stands for the
 /// formula's path; without `{}` the formula goes to the command's stdin. A command
@@ -103,10 +111,23 @@ pub fn from_spec(spec: &str) -> Result<Box<dyn Solve>, SolverError> {
     if spec == DEFAULT_SPEC {
         return Ok(Box::new(Embedded::new()));
     }
+    if spec == EMBEDDED_CADICAL {
+        return embedded_cadical();
+    }
     if PRESETS.iter().any(|p| p.name == spec) {
         return Ok(Box::new(External::preset(spec)?));
     }
     Ok(Box::new(External::command(spec)?))
+}
+
+#[cfg(feature = "cadical")]
+fn embedded_cadical() -> Result<Box<dyn Solve>, SolverError> {
+    Ok(Box::new(EmbeddedCadical::new()))
+}
+
+#[cfg(not(feature = "cadical"))]
+fn embedded_cadical() -> Result<Box<dyn Solve>, SolverError> {
+    Err(SolverError::NotBuiltIn { name: EMBEDDED_CADICAL.into(), feature: "cadical" })
 }
 
 /// How a solver process ended.
@@ -195,6 +216,14 @@ pub enum SolverError {
     NotFound {
         /// The program.
         program: String,
+    },
+    /// An embedded solver this build leaves out.
+    #[error("solver `{name}` is not built in: build mapf-sat with `--features {feature}`")]
+    NotBuiltIn {
+        /// The `--solver` name.
+        name: String,
+        /// The cargo feature that builds it.
+        feature: &'static str,
     },
     /// The program exists but could not be started.
     #[error("could not start solver `{program}`: {source}")]

@@ -1,0 +1,123 @@
+//! The embedded CaDiCaL (cargo feature `cadical`, off by default): CaDiCaL 3.0.1 through
+//! the `cadical-sys` crate, run in process as `--solver embedded-cadical`. Unlike the
+//! batsat default it writes DRAT proofs, so `--certify` works with no solver installed
+//! (the checker still runs as its own process). The feature costs a C++ build of
+//! CaDiCaL with g++ (about 80 s), which is why it is not the default.
+//!
+//! A proof is binary DRAT (CaDiCaL's `binary` option), opened before the first clause
+//! and closed after `solve`. The time limit is a deadline that CaDiCaL's terminator
+//! checks (the clock is read every 64th call); reaching it is [`SolverError::Timeout`].
+//! The model is checked against the clauses like any other.
+
+use super::{check, Answer, Limits, Solve, SolverError};
+use crate::cnf::Cnf;
+use cadical_sys::{CaDiCal, Status, Terminator};
+use std::path::Path;
+use std::time::Instant;
+
+/// The name errors and plans show.
+const NAME: &str = super::EMBEDDED_CADICAL;
+
+/// CaDiCaL, in process.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct EmbeddedCadical;
+
+/// A terminator that stops the search at a deadline.
+struct Deadline {
+    at: Instant,
+    calls: u32,
+    expired: bool,
+}
+
+impl Terminator for Deadline {
+    fn terminated(&mut self) -> bool {
+        if !self.expired {
+            self.calls = self.calls.wrapping_add(1);
+            self.expired = self.calls % 64 == 0 && Instant::now() >= self.at;
+        }
+        self.expired
+    }
+}
+
+impl EmbeddedCadical {
+    /// Returns the embedded CaDiCaL.
+    #[must_use]
+    pub fn new() -> EmbeddedCadical {
+        EmbeddedCadical
+    }
+
+    fn run(&self, cnf: &Cnf, limits: &Limits, proof: Option<&Path>) -> Result<Answer, SolverError> {
+        let io = |what: &str, source: std::io::Error| SolverError::Io {
+            solver: NAME.into(),
+            what: what.into(),
+            source,
+        };
+        let mut solver = CaDiCal::new();
+        if let Some(proof) = proof {
+            let path = proof.to_str().ok_or_else(|| {
+                io("opening the proof file", std::io::Error::other("the path is not UTF-8"))
+            })?;
+            if !solver.set("binary", 1) || !solver.trace_proof2(path) {
+                return Err(io("opening the proof file", std::io::Error::other(path.to_owned())));
+            }
+        }
+        if let Some(at) = limits.timeout.and_then(|t| Instant::now().checked_add(t)) {
+            solver.connect_terminator(Deadline { at, calls: 0, expired: false });
+        }
+        let max = i32::try_from(cnf.num_vars()).map_err(|_| SolverError::Garbage {
+            solver: NAME.into(),
+            place: "formula".into(),
+            line: cnf.num_vars().to_string(),
+            reason: "more variables than CaDiCaL can number".into(),
+        })?;
+        if max > 0 {
+            solver.resize(max);
+        }
+        for clause in cnf.clauses() {
+            solver.clause6(clause);
+        }
+        let status = solver.solve();
+        if proof.is_some() {
+            solver.close_proof_trace(false);
+        }
+        match status {
+            Status::UNSATISFIABLE => Ok(Answer::Unsat),
+            Status::SATISFIABLE => {
+                let mut values = vec![false; cnf.num_vars() as usize + 1];
+                for (v, value) in (1..=max).zip(values.iter_mut().skip(1)) {
+                    *value = solver.val(v) > 0;
+                }
+                check::satisfies(cnf, &values).map_err(|e| SolverError::check(NAME, e))?;
+                Ok(Answer::Sat(values))
+            }
+            Status::UNKNOWN => Err(match limits.timeout {
+                Some(limit) => SolverError::Timeout { solver: NAME.into(), limit },
+                None => SolverError::Unknown { solver: NAME.into(), said: "no answer".into() },
+            }),
+        }
+    }
+}
+
+impl Solve for EmbeddedCadical {
+    fn name(&self) -> String {
+        NAME.into()
+    }
+
+    fn solve(&mut self, cnf: &Cnf, _comments: &[String], limits: &Limits) -> Result<Answer, SolverError> {
+        self.run(cnf, limits, None)
+    }
+
+    fn writes_proofs(&self) -> bool {
+        true
+    }
+
+    fn solve_proving(
+        &mut self,
+        cnf: &Cnf,
+        _comments: &[String],
+        limits: &Limits,
+        proof: &Path,
+    ) -> Result<Answer, SolverError> {
+        self.run(cnf, limits, Some(proof))
+    }
+}
