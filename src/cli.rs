@@ -248,7 +248,8 @@ pub struct CertifyArgs {
     /// Ask the solver for a DRAT proof of every UNSAT answer and check it with an
     /// independent checker; the plan says per iteration whether it was certified, and the
     /// lower bound is certified only if all were. Needs a solver that writes proofs
-    /// (kissat, cadical, or a command line with {proof}). Exit code 5 if not certified.
+    /// (kissat, cadical, a command line with {proof}, or embedded-cadical in a build with
+    /// --features cadical). Exit code 5 if not certified.
     #[arg(long, help_heading = "Certified bounds")]
     pub certify: bool,
     /// With --certify: the proof checker, rate (cargo install rate) or drat-trim.
