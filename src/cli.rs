@@ -163,7 +163,9 @@ impl IterationArgs {
 ///
 /// A file is written to a temporary file beside it and renamed into place only when
 /// `write` succeeded, so an interrupted or failed run never leaves a truncated file
-/// that looks valid.
+/// that looks valid. A path that exists and is not a regular file (`/dev/null`, a
+/// FIFO, a terminal) is written to directly: renaming over it would replace the
+/// device with a file.
 ///
 /// # Errors
 /// [`Error::Io`] naming the file (or `<stdout>`).
@@ -173,6 +175,13 @@ pub fn write_output(path: Option<&Path>, write: impl FnOnce(&mut dyn Write) -> i
             let stdout = io::stdout();
             let mut out = BufWriter::with_capacity(1 << 16, stdout.lock());
             write(&mut out).and_then(|()| out.flush()).map_err(|e| Error::io("<stdout>", e))
+        }
+        Some(p) if std::fs::metadata(p).is_ok_and(|m| !m.is_file()) => {
+            let name = p.display().to_string();
+            let file =
+                std::fs::OpenOptions::new().write(true).open(p).map_err(|e| Error::io(name.clone(), e))?;
+            let mut out = BufWriter::with_capacity(1 << 16, file);
+            write(&mut out).and_then(|()| out.flush()).map_err(|e| Error::io(name, e))
         }
         Some(p) => {
             let name = p.display().to_string();

@@ -115,7 +115,8 @@ fn export_all_and_the_hardness_window() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("fam");
     let o = out.to_str().unwrap();
-    let base = ["--scen", SCEN, "--agents", "20", "-o", "/dev/null", "--export", o];
+    let plan = dir.path().join("plan.json");
+    let base = ["--scen", SCEN, "--agents", "20", "-o", plan.to_str().unwrap(), "--export", o];
 
     // No formula takes an hour: the window leaves everything out, and says so.
     let (code, err) = drive(&[&base[..], &["--export-min-seconds", "3600"]].concat());
@@ -143,8 +144,10 @@ fn runs_merge_into_one_manifest() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("fam");
     let o = out.to_str().unwrap();
+    let plan = dir.path().join("plan.json");
     for (scen, k) in [(SCEN, "20"), ("fixtures/pillar-4-3.scen", "2"), (SCEN, "20")] {
-        let (code, err) = drive(&["--scen", scen, "--agents", k, "-o", "/dev/null", "--export", o]);
+        let (code, err) =
+            drive(&["--scen", scen, "--agents", k, "-o", plan.to_str().unwrap(), "--export", o]);
         assert_eq!(code, 0, "{err}");
     }
     let manifest = Manifest::read(&out).unwrap();
@@ -195,8 +198,19 @@ fn a_search_stopped_at_a_limit_still_exports_its_last_unsat_formula() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("fam");
     let o = out.to_str().unwrap();
-    let (code, err) =
-        drive(&["--scen", SCEN, "--agents", "20", "--max-delta", "0", "--export", o, "-o", "/dev/null"]);
+    let plan = dir.path().join("plan.json");
+    let (code, err) = drive(&[
+        "--scen",
+        SCEN,
+        "--agents",
+        "20",
+        "--max-delta",
+        "0",
+        "--export",
+        o,
+        "-o",
+        plan.to_str().unwrap(),
+    ]);
     assert_eq!(code, 4, "{err}");
     let manifest = Manifest::read(&out).unwrap();
     assert_eq!(manifest.entries.len(), 1);
@@ -223,4 +237,25 @@ fn help_lists_the_export_and_certify_flags() {
     ] {
         assert!(help.contains(flag), "{flag} missing from --help:\n{help}");
     }
+}
+
+#[test]
+fn output_to_a_fifo_or_device_writes_into_it_instead_of_replacing_it() {
+    // -o /dev/null used to rename a temp file over the device (as root, that replaces
+    // /dev/null with a regular file). A FIFO stands in for the device here.
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("out.fifo");
+    let made = Command::new("mkfifo").arg(&fifo).status().unwrap();
+    assert!(made.success());
+    let reader = {
+        let fifo = fifo.clone();
+        std::thread::spawn(move || std::fs::read_to_string(fifo).unwrap())
+    };
+    let (code, err) = drive(&["--scen", SCEN, "--agents", "20", "-q", "-o", fifo.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let plan = reader.join().unwrap();
+    assert!(plan.contains("\"sum_of_costs\": 474"), "{plan}");
+    use std::os::unix::fs::FileTypeExt;
+    assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo(), "the FIFO is still a FIFO");
+    assert_eq!(files(dir.path()), ["out.fifo"], "no temp file left beside it");
 }
