@@ -16,12 +16,16 @@
 //! never [`Answer::Unsat`]. No temp file outlives a call (unless the calling process
 //! itself is killed). Exit codes 10/20 stay inside this module: callers see `Answer`.
 
+#[cfg(feature = "cadical")]
+mod cadical;
 pub mod check;
 mod embedded;
 pub mod output;
 mod presets;
-mod process;
+pub(crate) mod process;
 
+#[cfg(feature = "cadical")]
+pub use cadical::EmbeddedCadical;
 pub use embedded::Embedded;
 pub use presets::{External, Output, Preset, PRESETS};
 pub use process::TERM_GRACE;
@@ -29,6 +33,7 @@ pub use process::TERM_GRACE;
 use crate::cnf::Cnf;
 use std::fmt;
 use std::io;
+use std::path::Path;
 use std::time::Duration;
 
 /// What a solver decided.
@@ -66,10 +71,38 @@ pub trait Solve {
     fn reads_comments(&self) -> bool {
         true
     }
+
+    /// Returns whether [`Solve::solve_proving`] writes a DRAT proof (kissat and cadical
+    /// presets, command lines with `{proof}`). The default is no.
+    fn writes_proofs(&self) -> bool {
+        false
+    }
+
+    /// Returns what [`Solve::solve`] returns. When [`Solve::writes_proofs`] is true and
+    /// the answer is [`Answer::Unsat`], the solver has also written a DRAT refutation of
+    /// the formula (as [`Cnf::write_dimacs`] prints it) to `proof`. The default ignores
+    /// `proof`: callers that need one check [`Solve::writes_proofs`] and the file.
+    ///
+    /// # Errors
+    /// As [`Solve::solve`].
+    fn solve_proving(
+        &mut self,
+        cnf: &Cnf,
+        comments: &[String],
+        limits: &Limits,
+        proof: &Path,
+    ) -> Result<Answer, SolverError> {
+        let _ = proof;
+        self.solve(cnf, comments, limits)
+    }
 }
 
 /// The `--solver` value that names the default solver.
 pub const DEFAULT_SPEC: &str = "embedded";
+
+/// The `--solver` value of the embedded CaDiCaL, which writes DRAT proofs; built only
+/// with the cargo feature `cadical`.
+pub const EMBEDDED_CADICAL: &str = "embedded-cadical";
 
 /// Returns the solver a `--solver` value names: `embedded`, a preset name (see
 /// [`PRESETS`]) or a command line, split on whitespace, in which `{}` stands for the
@@ -84,10 +117,23 @@ pub fn from_spec(spec: &str) -> Result<Box<dyn Solve>, SolverError> {
     if spec == DEFAULT_SPEC {
         return Ok(Box::new(Embedded::new()));
     }
+    if spec == EMBEDDED_CADICAL {
+        return embedded_cadical();
+    }
     if PRESETS.iter().any(|p| p.name == spec) {
         return Ok(Box::new(External::preset(spec)?));
     }
     Ok(Box::new(External::command(spec)?))
+}
+
+#[cfg(feature = "cadical")]
+fn embedded_cadical() -> Result<Box<dyn Solve>, SolverError> {
+    Ok(Box::new(EmbeddedCadical::new()))
+}
+
+#[cfg(not(feature = "cadical"))]
+fn embedded_cadical() -> Result<Box<dyn Solve>, SolverError> {
+    Err(SolverError::NotBuiltIn { name: EMBEDDED_CADICAL.into(), feature: "cadical" })
 }
 
 /// How a solver process ended.
@@ -176,6 +222,14 @@ pub enum SolverError {
     NotFound {
         /// The program.
         program: String,
+    },
+    /// An embedded solver this build leaves out.
+    #[error("solver `{name}` is not built in: build mapf-sat with `--features {feature}`")]
+    NotBuiltIn {
+        /// The `--solver` name.
+        name: String,
+        /// The cargo feature that builds it.
+        feature: &'static str,
     },
     /// The program exists but could not be started.
     #[error("could not start solver `{program}`: {source}")]
