@@ -1,0 +1,357 @@
+//! # suite
+//!
+//! The benchmark matrix: runs `mapf-drive` on MovingAI instances for every configuration
+//! of a matrix and writes `results.csv`, `summary.md` and SVG pictures (cactus plot,
+//! success rate against the bound, sorted sums of costs; one of each per set).
+//!
+//! ```text
+//! cargo bench --bench suite -- [--full | --matrix default|full|ablation|ablation-wide|targets]
+//!     [--timeout SECS] [--out DIR] [--filter STR]... [--scens N] [--repeat N] [--dry-run] [--no-sizes]
+//! cargo bench --bench suite -- --report target/bench/results.csv [--out DIR]
+//! ```
+//!
+//! Each row is one `mapf-drive` child process (`run`), reaped with `wait4` so its peak
+//! memory is its own, and its plan is checked by `mapf-validate`. `matrix` says which rows
+//! exist, `report` turns rows into tables and pictures (`svg`), `sizes` measures formula
+//! sizes and encoder throughput in-process. The Markdown rows table streams to stdout as
+//! rows finish; progress goes to stderr. Exit 1 if a plan was invalid or rows contradict
+//! each other. See docs/benchmarks.md.
+
+mod matrix;
+mod report;
+mod run;
+mod sizes;
+mod svg;
+
+use clap::{Parser, ValueEnum};
+use matrix::{Config, Ladder};
+use report::Record;
+use run::{Env, Outcome, Status};
+use std::collections::HashMap;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+/// Which rows to run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum MatrixName {
+    /// About 10 minutes: the dense set's first scen, small ladders, plus the target rows.
+    Default,
+    /// The paper's sets: dense and large maps, --scens scens per map, every algorithm and solver.
+    Full,
+    /// The encoding choices one at a time on the hard rows.
+    Ablation,
+    /// The encoding flags on the top rung of each dense ladder, scens 2..=--scens + 1.
+    AblationWide,
+    /// Only the rows the targets name.
+    Targets,
+}
+
+/// Runs a benchmark matrix of mapf-drive rows and writes results.csv, summary.md and SVG pictures.
+#[derive(Debug, Parser)]
+#[command(name = "suite", max_term_width = 100)]
+struct Args {
+    /// Run the paper's sets (same as --matrix full).
+    #[arg(long)]
+    full: bool,
+    /// The matrix to run.
+    #[arg(long, value_enum, default_value_t = MatrixName::Default)]
+    matrix: MatrixName,
+    /// Per-instance wall-clock limit in seconds (mapf-drive --timeout).
+    #[arg(long, value_name = "SECS", default_value_t = 60.0)]
+    timeout: f64,
+    /// Output folder (default: target/bench in the crate).
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Keep only rows whose id (" SET SCEN K=K ALGORITHM SOLVER [FLAGS] ", e.g.
+    /// " targets random-32-32-10-random-1 K=50 optimal kissat ") contains STR; `A|B` keeps rows
+    /// containing A or B; repeat the flag to require several.
+    #[arg(long, value_name = "STR")]
+    filter: Vec<String>,
+    /// Scens per map in the full matrix (<map>-random-1 .. -N) and the ablation-wide one.
+    #[arg(long, value_name = "N", default_value_t = 5)]
+    scens: usize,
+    /// MovingAI folder with maps/ and scen/ (default: ../shared/benchmarks/movingai, or $MAPF_SAT_BENCHMARKS).
+    #[arg(long, value_name = "DIR")]
+    benchmarks: Option<PathBuf>,
+    /// Run each row N times and keep the fastest (a row that is not solved is not repeated).
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    repeat: usize,
+    /// List the rows and exit.
+    #[arg(long)]
+    dry_run: bool,
+    /// Skip the formula-size report.
+    #[arg(long)]
+    no_sizes: bool,
+    /// Run nothing: re-make summary.md and the pictures from this results.csv (into --out).
+    #[arg(long, value_name = "CSV", conflicts_with_all = ["full", "dry_run", "filter"])]
+    report: Option<PathBuf>,
+    /// Passed by `cargo bench`; ignored.
+    #[arg(long, hide = true)]
+    bench: bool,
+}
+
+fn load1() -> f64 {
+    std::fs::read_to_string("/proc/loadavg")
+        .ok()
+        .and_then(|s| s.split_whitespace().next().and_then(|x| x.parse().ok()))
+        .unwrap_or(f64::NAN)
+}
+
+fn first_line(program: &str, args: &[&str]) -> String {
+    std::process::Command::new(program)
+        .args(args)
+        .output()
+        .ok()
+        .map(|o| String::from_utf8_lossy(&o.stdout).lines().next().unwrap_or("").trim().to_owned())
+        .filter(|s| !s.is_empty())
+        .unwrap_or_else(|| "not found".to_owned())
+}
+
+fn write(path: &Path, text: &str) {
+    if let Err(e) = std::fs::write(path, text) {
+        eprintln!("suite: error: {}: {e}", path.display());
+    }
+}
+
+/// Runs a row `repeat` times and returns the fastest solved run (or the last run).
+fn measure(env: &Env, ladder: &Ladder, k: usize, repeat: usize) -> Outcome {
+    let mut best: Option<Outcome> = None;
+    let mut runs = Vec::new();
+    for _ in 0..repeat {
+        let o = run::run(env, &ladder.config, &ladder.scen, k);
+        runs.push(o.wall);
+        let better = match &best {
+            None => true,
+            Some(b) => o.status == Status::Solved && (b.status != Status::Solved || o.wall < b.wall),
+        };
+        let stop = o.status != Status::Solved;
+        if better {
+            best = Some(o);
+        }
+        if stop {
+            break; // a timeout would only cost the limit again
+        }
+    }
+    let mut best = best.unwrap_or_else(Outcome::skipped);
+    best.runs = runs;
+    best
+}
+
+/// How the rows were measured, for the summary's first lines.
+struct RunInfo {
+    /// Wall seconds of the whole run.
+    elapsed: f64,
+    /// 1-minute load average at the start and at the end.
+    load: (f64, f64),
+}
+
+/// Returns the ladders of `args`' matrix with the rungs `--filter` keeps.
+fn plan(args: &Args, matrix_name: MatrixName) -> Vec<(Ladder, Vec<usize>)> {
+    let ladders: Vec<Ladder> = match matrix_name {
+        MatrixName::Default => matrix::default_matrix(),
+        MatrixName::Full => matrix::full_matrix(args.scens),
+        MatrixName::Ablation => matrix::ablation_matrix(),
+        MatrixName::AblationWide => matrix::ablation_wide_matrix(args.scens),
+        MatrixName::Targets => matrix::target_ladders(),
+    };
+    let keep = |id: &str| {
+        let padded = format!(" {id} ");
+        args.filter.iter().all(|f| f.split('|').any(|alt| padded.contains(alt)))
+    };
+    ladders
+        .into_iter()
+        .map(|l| {
+            let id = |k: usize| format!("{} {} K={k} {}", l.set, l.scen, l.config);
+            let ks: Vec<usize> = l.ks.iter().copied().filter(|&k| keep(&id(k))).collect();
+            (l, ks)
+        })
+        .filter(|(_, ks)| !ks.is_empty())
+        .collect()
+}
+
+/// Runs the rows of `plan`, streaming the rows table to stdout and rewriting
+/// `results.csv` after each ladder.
+fn run_plan(args: &Args, env: &Env, plan: &[(Ladder, Vec<usize>)], out_dir: &Path) -> (Vec<Record>, RunInfo) {
+    let total: usize = plan.iter().map(|(_, ks)| ks.len()).sum();
+    let started = Instant::now();
+    let load_start = load1();
+    println!("{}", report::ROWS_HEADER);
+    let mut records: Vec<Record> = Vec::new();
+    // A row already measured (same configuration, scen and K) in another set is copied.
+    let mut cache: HashMap<(Config, String, usize), Outcome> = HashMap::new();
+    let mut done = 0;
+    for (ladder, ks) in plan {
+        let mut failed = false;
+        for &k in ks {
+            done += 1;
+            let load = load1();
+            let key = (ladder.config, ladder.scen.clone(), k);
+            let out = match cache.get(&key) {
+                _ if failed => Outcome::skipped(),
+                Some(o) => o.clone(),
+                None => {
+                    let o = measure(env, ladder, k, args.repeat.max(1));
+                    cache.insert(key, o.clone());
+                    o
+                }
+            };
+            if out.status != Status::Solved && !ladder.keep_going {
+                failed = true;
+            }
+            let (set, config, map, scen) = (ladder.set, ladder.config, ladder.map, ladder.scen.clone());
+            let r = Record { set, config, map, scen, k, load, out };
+            let secs = started.elapsed().as_secs_f64();
+            eprintln!("[{done}/{total} {secs:.0}s] {}: {} {:.2}s", r.id(), r.out.status.word(), r.out.wall);
+            if let Status::Invalid(m) = &r.out.status {
+                eprintln!("suite: INVALID PLAN: {}: {m}", r.id());
+            }
+            println!("{}", report::row_line(&r));
+            let _ = std::io::stdout().flush();
+            records.push(r);
+        }
+        write(&out_dir.join("results.csv"), &report::csv(&records));
+    }
+    (records, RunInfo { elapsed: started.elapsed().as_secs_f64(), load: (load_start, load1()) })
+}
+
+/// Writes the pictures of each set present; returns their file names.
+fn pictures(records: &[Record], timeout: f64, out_dir: &Path) -> Vec<String> {
+    let mut files = Vec::new();
+    for set in ["dense", "large"] {
+        if !records.iter().any(|r| r.set == set) {
+            continue;
+        }
+        for (name, chart) in [
+            ("cactus", report::cactus(records, timeout, set)),
+            ("success", report::success(records, set)),
+            ("costs", report::costs(records, set)),
+        ] {
+            let file = format!("{name}-{set}.svg");
+            write(&out_dir.join(&file), &chart.render());
+            files.push(file);
+        }
+    }
+    files
+}
+
+/// Returns the summary's first lines: matrix, machine, load, solvers.
+fn info(matrix: &str, records: &[Record], timeout: f64, run: Option<&RunInfo>) -> String {
+    let ran: Vec<&Record> = records.iter().filter(|r| r.out.status != Status::Skipped).collect();
+    let mean_load = ran.iter().map(|r| r.load).sum::<f64>() / ran.len().max(1) as f64;
+    let when = match run {
+        Some(r) => format!(
+            "wall time of the whole run {:.0} s; 1-minute load average {:.1} at the start, {:.1} at the end",
+            r.elapsed, r.load.0, r.load.1
+        ),
+        None => "re-made from a results.csv".to_owned(),
+    };
+    let commit = first_line("git", &["-C", env!("CARGO_MANIFEST_DIR"), "rev-parse", "--short", "HEAD"]);
+    format!(
+        "- matrix `{matrix}`, {} rows ({} run), `--timeout {timeout}`; {when}\n\
+         - {mean_load:.1} load average on average before a row (other sessions were using the machine); \
+         {} cores; commit {commit}\n\
+         - solvers: kissat {}, cadical {}, embedded batsat 0.6\n",
+        records.len(),
+        ran.len(),
+        std::thread::available_parallelism().map_or(0, |n| n.get()),
+        first_line("kissat", &["--version"]),
+        first_line("cadical", &["--version"]),
+    )
+}
+
+fn main() -> ExitCode {
+    let args = Args::parse();
+    let crate_dir = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let root = args
+        .benchmarks
+        .clone()
+        .or_else(|| std::env::var_os("MAPF_SAT_BENCHMARKS").map(PathBuf::from))
+        .unwrap_or_else(|| crate_dir.join("../shared/benchmarks/movingai"));
+    let out_dir = args.out.clone().unwrap_or_else(|| crate_dir.join("target/bench"));
+    let matrix_name = if args.full { MatrixName::Full } else { args.matrix };
+    let plan = plan(&args, matrix_name);
+    if args.dry_run {
+        for (l, ks) in &plan {
+            for k in ks {
+                println!("{} {} K={k} {}", l.set, l.scen, l.config);
+            }
+        }
+        eprintln!("{} rows", plan.iter().map(|(_, ks)| ks.len()).sum::<usize>());
+        return ExitCode::SUCCESS;
+    }
+    if let Err(e) = std::fs::create_dir_all(&out_dir) {
+        eprintln!("suite: error: {}: {e}", out_dir.display());
+        return ExitCode::from(2);
+    }
+    let (records, run_info, matrix) = if let Some(csv) = &args.report {
+        match std::fs::read_to_string(csv).map_err(|e| e.to_string()).and_then(|t| report::from_csv(&t)) {
+            Ok(r) => (r, None, format!("from {}", csv.display())),
+            Err(e) => {
+                eprintln!("suite: error: {}: {e}", csv.display());
+                return ExitCode::from(2);
+            }
+        }
+    } else {
+        let scratch = match tempfile::Builder::new().prefix("mapf-sat-suite-").tempdir() {
+            Ok(d) => d,
+            Err(e) => {
+                eprintln!("suite: error: temp dir: {e}");
+                return ExitCode::from(2);
+            }
+        };
+        let env = Env {
+            drive: PathBuf::from(env!("CARGO_BIN_EXE_mapf-drive")),
+            validate: PathBuf::from(env!("CARGO_BIN_EXE_mapf-validate")),
+            root: root.clone(),
+            timeout: args.timeout,
+            scratch: scratch.path().to_owned(),
+        };
+        eprintln!(
+            "suite: {} rows ({matrix_name:?} matrix), --timeout {} s, instances from {}, output in {}",
+            plan.iter().map(|(_, ks)| ks.len()).sum::<usize>(),
+            args.timeout,
+            root.display(),
+            out_dir.display()
+        );
+        let (records, run_info) = run_plan(&args, &env, &plan, &out_dir);
+        (records, Some(run_info), format!("{matrix_name:?}").to_lowercase())
+    };
+    let files = pictures(&records, args.timeout, &out_dir);
+    let sizes = if args.no_sizes { String::new() } else { sizes::report(&root) };
+    let mut problems = report::checks(&records);
+    problems.extend(sizes::check(&records));
+    let info = info(&matrix, &records, args.timeout, run_info.as_ref());
+    let targets = report::targets_table(&records);
+    let configs = report::configs_table(&records, args.timeout);
+    let ablation = report::ablation_table(&records);
+    let ablation =
+        if ablation.is_empty() { ablation } else { format!("## Encoding choices\n\n{ablation}\n") };
+    let checks = if problems.is_empty() {
+        "All plans valid; no lower bound above a cost; optimal rows agree.\n".to_owned()
+    } else {
+        problems.iter().map(|p| format!("- **{p}**\n")).collect()
+    };
+    let pictures: String = files.iter().map(|p| format!("![{p}]({p})\n\n")).collect();
+    let sizes = if sizes.is_empty() { sizes } else { format!("## Formula sizes\n\n{sizes}\n") };
+    let summary = format!(
+        "# Benchmark summary\n\n{info}\n## Targets\n\n{targets}\n## Configurations\n\n{configs}\n{ablation}\
+         ## Checks\n\n{checks}\n## Pictures\n\n{pictures}{sizes}## Rows\n\n{}",
+        report::rows_table(&records)
+    );
+    write(&out_dir.join("summary.md"), &summary);
+    if args.report.is_some() {
+        println!("{}", report::rows_table(&records));
+    }
+    println!("\n{info}\n{targets}\n{configs}\n{ablation}{checks}");
+    eprintln!("suite: wrote {} (results.csv, summary.md, {})", out_dir.display(), files.join(", "));
+    if problems.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        for p in &problems {
+            eprintln!("suite: error: {p}");
+        }
+        ExitCode::from(1)
+    }
+}

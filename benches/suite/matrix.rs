@@ -1,0 +1,321 @@
+//! The matrices: which configurations run on which instances.
+//!
+//! A [`Config`] is everything `mapf-drive` is told besides the instance (algorithm, eps,
+//! solver, encoding flags). A [`Ladder`] is one configuration on one scen file with an
+//! increasing list of agent counts K; the runner stops a ladder at its first unsolved
+//! rung and marks the rest skipped, as the paper's success-rate experiments do (more
+//! agents on the same map and scen are not easier). Matrices are plain functions of
+//! the number of scens per map, so every row of a report can be traced to one line here.
+
+use std::fmt;
+
+/// The paper's dense set: small maps where agents interact a lot.
+pub const DENSE: [&str; 6] =
+    ["empty-8-8", "empty-16-16", "random-32-32-10", "random-32-32-20", "room-32-32-4", "maze-32-32-2"];
+
+/// The paper's large game maps.
+pub const LARGE: [&str; 3] = ["den520d", "brc202d", "ost003d"];
+
+/// The suboptimality factors of the bounded (eMDD-SAT) rows.
+pub const EPS: [&str; 4] = ["0.01", "0.02", "0.05", "0.1"];
+
+/// The solvers every matrix compares.
+pub const SOLVERS: [&str; 3] = ["embedded", "kissat", "cadical"];
+
+/// The algorithm of a row, with its eps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Algo {
+    /// MDD-SAT: sum-of-costs optimal.
+    Optimal,
+    /// eMDD-SAT with this eps (one of [`EPS`] or any decimal).
+    Bounded(&'static str),
+    /// uMDD-SAT: no cost bound.
+    Unbounded,
+}
+
+impl Algo {
+    /// Returns the name `mapf-drive --algorithm` takes.
+    pub fn name(self) -> &'static str {
+        match self {
+            Algo::Optimal => "optimal",
+            Algo::Bounded(_) => "bounded",
+            Algo::Unbounded => "unbounded",
+        }
+    }
+
+    /// Returns the label used in tables: `optimal`, `bounded 1.05`, `unbounded`.
+    pub fn label(self) -> String {
+        match self {
+            Algo::Bounded(e) => {
+                let w = 1.0 + e.parse::<f64>().unwrap_or(f64::NAN);
+                format!("bounded {}", (w * 1e6).round() / 1e6)
+            }
+            a => a.name().to_owned(),
+        }
+    }
+}
+
+/// Everything a row passes to `mapf-drive` besides the instance.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Config {
+    /// Algorithm and eps.
+    pub algo: Algo,
+    /// `--solver`.
+    pub solver: &'static str,
+    /// `--cardinality`.
+    pub cardinality: &'static str,
+    /// `--amo`.
+    pub amo: &'static str,
+    /// `--one-position`.
+    pub one_position: bool,
+    /// `--model`.
+    pub model: &'static str,
+}
+
+impl Config {
+    /// Returns `algo` with `solver` and the default encoding flags.
+    pub fn new(algo: Algo, solver: &'static str) -> Config {
+        Config {
+            algo,
+            solver,
+            cardinality: "seqcounter",
+            amo: "by-size",
+            one_position: false,
+            model: "standard",
+        }
+    }
+
+    /// Returns the flags that differ from the defaults, as a short suffix (empty if none).
+    pub fn mods(&self) -> String {
+        let mut m = Vec::new();
+        if self.cardinality != "seqcounter" {
+            m.push(self.cardinality.to_owned());
+        }
+        if self.amo != "by-size" {
+            m.push(format!("amo-{}", self.amo));
+        }
+        if self.one_position {
+            m.push("one-position".to_owned());
+        }
+        if self.model != "standard" {
+            m.push(self.model.to_owned());
+        }
+        m.join(" ")
+    }
+
+    /// Returns the `mapf-drive` flags of this configuration.
+    pub fn drive_args(&self) -> Vec<String> {
+        let mut a = vec!["--algorithm".to_owned(), self.algo.name().to_owned()];
+        if let Algo::Bounded(e) = self.algo {
+            a.extend(["--eps".to_owned(), e.to_owned()]);
+        }
+        a.extend(["--solver".to_owned(), self.solver.to_owned()]);
+        a.extend(["--cardinality".to_owned(), self.cardinality.to_owned()]);
+        a.extend(["--amo".to_owned(), self.amo.to_owned()]);
+        a.extend(["--model".to_owned(), self.model.to_owned()]);
+        if self.one_position {
+            a.push("--one-position".to_owned());
+        }
+        a
+    }
+}
+
+impl fmt::Display for Config {
+    /// `optimal embedded`, `bounded 1.1 kissat totalizer`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{} {}", self.algo.label(), self.solver)?;
+        let m = self.mods();
+        if !m.is_empty() {
+            write!(f, " {m}")?;
+        }
+        Ok(())
+    }
+}
+
+/// One configuration on one scen with increasing agent counts.
+#[derive(Debug, Clone)]
+pub struct Ladder {
+    /// The configuration.
+    pub config: Config,
+    /// The map's name (`random-32-32-10`).
+    pub map: &'static str,
+    /// The scen's file stem (`random-32-32-10-random-1`).
+    pub scen: String,
+    /// Agent counts, increasing.
+    pub ks: Vec<usize>,
+    /// Run every rung even after a failure (the ablation rows are independent).
+    pub keep_going: bool,
+    /// Which report the rows belong to: `dense`, `large`, `targets` or `ablation`. The
+    /// pictures and success rates use `dense` and `large` only.
+    pub set: &'static str,
+}
+
+/// Returns the K ladder of `map` in the full matrix: small steps for few agents, steps of
+/// 16 for hundreds.
+pub fn full_ladder(map: &str) -> Vec<usize> {
+    let steps = |from: usize, to: usize, by: usize| (from..=to).step_by(by).collect::<Vec<_>>();
+    match map {
+        "empty-8-8" => steps(4, 32, 4),
+        "empty-16-16" => [steps(8, 64, 8), steps(80, 128, 16)].concat(),
+        "random-32-32-10" | "random-32-32-20" => [steps(10, 60, 10), steps(64, 160, 16)].concat(),
+        "room-32-32-4" | "maze-32-32-2" => [steps(4, 32, 4), steps(48, 96, 16)].concat(),
+        _ => steps(16, 400, 16),
+    }
+}
+
+fn configs_all() -> Vec<Config> {
+    let mut out = Vec::new();
+    for solver in SOLVERS {
+        out.push(Config::new(Algo::Optimal, solver));
+        for e in EPS {
+            out.push(Config::new(Algo::Bounded(e), solver));
+        }
+        out.push(Config::new(Algo::Unbounded, solver));
+    }
+    out
+}
+
+fn ladder(config: Config, map: &'static str, scen: usize, ks: Vec<usize>) -> Ladder {
+    let set = if LARGE.contains(&map) { "large" } else { "dense" };
+    Ladder { config, map, scen: format!("{map}-random-{scen}"), ks, keep_going: false, set }
+}
+
+fn fixed(config: Config, map: &'static str, ks: Vec<usize>, set: &'static str) -> Ladder {
+    Ladder { keep_going: true, set, ..ladder(config, map, 1, ks) }
+}
+
+/// The default matrix (about 10 minutes here): the dense set's first scen with ladders
+/// that stop short of the 60 s wall, the six algorithms with the embedded solver and
+/// optimal, 1.1-bounded and unbounded with kissat and cadical; the large maps' first
+/// scen with few agents (embedded); and the rows the targets name.
+pub fn default_matrix() -> Vec<Ladder> {
+    let dense: [(&'static str, Vec<usize>); 6] = [
+        ("empty-8-8", vec![8, 16, 20, 24, 28, 32]),
+        ("empty-16-16", vec![16, 32, 48, 56]),
+        ("random-32-32-10", vec![20, 30, 40, 50, 60]),
+        ("random-32-32-20", vec![10, 20, 30, 40]),
+        ("room-32-32-4", vec![8, 16, 24, 28]),
+        ("maze-32-32-2", vec![4, 8, 12, 16, 20]),
+    ];
+    let large: [(&'static str, Vec<usize>); 3] =
+        [("den520d", vec![16, 32, 48, 64]), ("brc202d", vec![16]), ("ost003d", vec![16, 32, 48, 64])];
+    let mut out = Vec::new();
+    for config in configs_all() {
+        let three = matches!(config.algo, Algo::Optimal | Algo::Bounded("0.1") | Algo::Unbounded);
+        if config.solver != "embedded" && !three {
+            continue;
+        }
+        for (map, ks) in &dense {
+            out.push(ladder(config, map, 1, ks.clone()));
+        }
+        if config.solver == "embedded" && three {
+            for (map, ks) in &large {
+                out.push(ladder(config, map, 1, ks.clone()));
+            }
+        }
+    }
+    out.extend(target_ladders());
+    out
+}
+
+/// The rows the targets are measured on: random-32-32-10-random-1 K = 20, 30, 50, 60
+/// optimal, and empty-8-8-random-1 K = 32 bounded 1.1, with every solver.
+pub fn target_ladders() -> Vec<Ladder> {
+    let mut out = Vec::new();
+    for solver in SOLVERS {
+        out.push(fixed(
+            Config::new(Algo::Optimal, solver),
+            "random-32-32-10",
+            vec![20, 30, 50, 60],
+            "targets",
+        ));
+        out.push(fixed(Config::new(Algo::Bounded("0.1"), solver), "empty-8-8", vec![32], "targets"));
+    }
+    out
+}
+
+/// The paper's sets: every algorithm and solver on the dense set (scens 1..=scens) and
+/// the large maps, with [`full_ladder`].
+pub fn full_matrix(scens: usize) -> Vec<Ladder> {
+    let mut out = Vec::new();
+    for config in configs_all() {
+        for map in DENSE.iter().chain(&LARGE) {
+            for s in 1..=scens {
+                out.push(ladder(config, map, s, full_ladder(map)));
+            }
+        }
+    }
+    out.extend(target_ladders());
+    out
+}
+
+/// The encoding choices, one at a time against the default and in the promising
+/// combinations, on the hard rows: random-32-32-10-random-1 K = 50, 60 optimal,
+/// empty-8-8-random-1 K = 24 optimal and K = 24, 32 bounded 1.1, and the largest K of
+/// each other dense map that the default matrix solves optimally.
+pub fn ablation_matrix() -> Vec<Ladder> {
+    let base = |algo| Config::new(algo, "embedded");
+    let variants = |algo: Algo| {
+        vec![
+            base(algo),
+            Config { cardinality: "totalizer", ..base(algo) },
+            Config { amo: "pairwise", ..base(algo) },
+            Config { amo: "ladder", ..base(algo) },
+            Config { one_position: true, ..base(algo) },
+            Config { cardinality: "totalizer", amo: "ladder", ..base(algo) },
+            Config { solver: "kissat", ..base(algo) },
+            Config { solver: "kissat", cardinality: "totalizer", ..base(algo) },
+            Config { solver: "kissat", cardinality: "totalizer", amo: "ladder", ..base(algo) },
+            Config { solver: "cadical", ..base(algo) },
+        ]
+    };
+    let rows: [(Algo, &str, Vec<usize>); 8] = [
+        (Algo::Optimal, "random-32-32-10", vec![50, 60]),
+        (Algo::Optimal, "empty-8-8", vec![24, 28]),
+        (Algo::Bounded("0.1"), "empty-8-8", vec![24, 32]),
+        (Algo::Optimal, "empty-16-16", vec![56]),
+        (Algo::Optimal, "random-32-32-20", vec![40]),
+        (Algo::Optimal, "room-32-32-4", vec![28]),
+        (Algo::Optimal, "maze-32-32-2", vec![20]),
+        (Algo::Bounded("0.01"), "random-32-32-20", vec![40]),
+    ];
+    let mut out = Vec::new();
+    for (algo, map, ks) in rows {
+        for config in variants(algo) {
+            out.push(fixed(config, map, ks.clone(), "ablation"));
+        }
+    }
+    out
+}
+
+/// The encoding flags (not the solvers) on more instances than [`ablation_matrix`]: the
+/// top rung of each dense map's default ladder, optimal, on scens 2..=scens + 1. The
+/// solvers are deterministic, so repeating a row measures only the machine's noise;
+/// other instances say whether a flag's effect is more than one instance's luck.
+pub fn ablation_wide_matrix(scens: usize) -> Vec<Ladder> {
+    let base = Config::new(Algo::Optimal, "embedded");
+    let variants = [
+        base,
+        Config { cardinality: "totalizer", ..base },
+        Config { amo: "pairwise", ..base },
+        Config { amo: "ladder", ..base },
+        Config { cardinality: "totalizer", amo: "ladder", ..base },
+    ];
+    let tops: [(&'static str, usize); 6] = [
+        ("empty-8-8", 28),
+        ("empty-16-16", 56),
+        ("random-32-32-10", 60),
+        ("random-32-32-20", 40),
+        ("room-32-32-4", 28),
+        ("maze-32-32-2", 20),
+    ];
+    let mut out = Vec::new();
+    for s in 2..=scens + 1 {
+        for (map, k) in tops {
+            for config in variants {
+                out.push(Ladder { keep_going: true, set: "ablation", ..ladder(config, map, s, vec![k]) });
+            }
+        }
+    }
+    out
+}

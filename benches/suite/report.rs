@@ -1,0 +1,719 @@
+//! Turns the rows into the outputs: `results.csv`, the Markdown tables (rows,
+//! configurations, targets, checks) and the three pictures.
+//!
+//! Cross-checks that make a bug loud: every plan was validated by `mapf-validate` (an
+//! invalid one is an `INVALID` row), and across rows of one instance no proven lower
+//! bound may exceed any plan's cost, and all optimal rows must agree on the cost.
+
+use crate::matrix::{Algo, Config, EPS, SOLVERS};
+use crate::run::{Outcome, Status};
+use crate::svg::{Chart, Scale, Series};
+use std::collections::{BTreeMap, BTreeSet};
+use std::fmt::Write;
+
+/// One row of the matrix and what it measured.
+#[derive(Debug, Clone)]
+pub struct Record {
+    /// `dense`, `large`, `targets` or `ablation`.
+    pub set: &'static str,
+    /// The configuration.
+    pub config: Config,
+    /// Map name.
+    pub map: &'static str,
+    /// Scen file stem.
+    pub scen: String,
+    /// Agents.
+    pub k: usize,
+    /// The 1-minute load average just before the row ran.
+    pub load: f64,
+    /// The measurements.
+    pub out: Outcome,
+}
+
+impl Record {
+    /// Returns the row's id, which `--filter` matches: `empty-8-8-random-1 K=24 optimal embedded`.
+    pub fn id(&self) -> String {
+        format!("{} K={} {}", self.scen, self.k, self.config)
+    }
+
+    fn solved(&self) -> bool {
+        self.out.status == Status::Solved
+    }
+
+    fn last(&self) -> Option<&crate::run::Iter> {
+        self.out.iters.last()
+    }
+}
+
+fn opt<T: ToString>(v: Option<T>) -> String {
+    v.map_or(String::new(), |v| v.to_string())
+}
+
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_owned()
+    }
+}
+
+/// The CSV's header line.
+pub const CSV_HEADER: &str = "set,map,scen,k,algorithm,eps,model,solver,cardinality,amo,one_position,status,\
+solved,sum_of_costs,lower_bound,ratio,makespan,wall_seconds,encode_seconds,write_seconds,solve_seconds,\
+encode_share,variables,clauses,iterations,peak_mib,load1,runs,message";
+
+/// Returns `results.csv`.
+pub fn csv(records: &[Record]) -> String {
+    let mut s = String::from(CSV_HEADER);
+    s.push('\n');
+    for r in records {
+        let o = &r.out;
+        let c = &r.config;
+        let ratio = match (o.sum_of_costs, o.lower_bound) {
+            (Some(s), Some(l)) if l > 0 => format!("{:.4}", s as f64 / l as f64),
+            _ => String::new(),
+        };
+        let fields = [
+            r.set.to_owned(),
+            r.map.to_owned(),
+            r.scen.clone(),
+            r.k.to_string(),
+            c.algo.name().to_owned(),
+            match c.algo {
+                Algo::Bounded(e) => e.to_owned(),
+                _ => String::new(),
+            },
+            c.model.to_owned(),
+            c.solver.to_owned(),
+            c.cardinality.to_owned(),
+            c.amo.to_owned(),
+            c.one_position.to_string(),
+            o.status.word().to_owned(),
+            r.solved().to_string(),
+            opt(o.sum_of_costs),
+            opt(o.lower_bound),
+            ratio,
+            opt(o.makespan),
+            format!("{:.3}", o.wall),
+            format!("{:.3}", o.encode()),
+            format!("{:.3}", o.write),
+            format!("{:.3}", o.solve()),
+            o.encode_share().map_or(String::new(), |x| format!("{x:.4}")),
+            opt(r.last().map(|i| i.vars)),
+            opt(r.last().map(|i| i.clauses)),
+            o.iters.len().to_string(),
+            format!("{:.1}", o.peak_kib as f64 / 1024.0),
+            format!("{:.2}", r.load),
+            o.runs.iter().map(|w| format!("{w:.3}")).collect::<Vec<_>>().join(";"),
+            o.status.message().to_owned(),
+        ];
+        let line: Vec<String> = fields.iter().map(|f| csv_field(f)).collect();
+        s.push_str(&line.join(","));
+        s.push('\n');
+    }
+    s
+}
+
+/// Splits one CSV line written by [`csv`] into fields (quotes as RFC 4180).
+fn split_csv(line: &str) -> Vec<String> {
+    let (mut out, mut cur, mut quoted, mut chars) =
+        (Vec::new(), String::new(), false, line.chars().peekable());
+    while let Some(c) = chars.next() {
+        match c {
+            '"' if quoted && chars.peek() == Some(&'"') => {
+                cur.push('"');
+                chars.next();
+            }
+            '"' => quoted = !quoted,
+            ',' if !quoted => out.push(std::mem::take(&mut cur)),
+            c => cur.push(c),
+        }
+    }
+    out.push(cur);
+    out
+}
+
+/// Returns a `&'static str` equal to `s`: one of `known`, or a leaked copy.
+fn intern(s: &str, known: &[&'static str]) -> &'static str {
+    known.iter().copied().find(|k| *k == s).unwrap_or_else(|| Box::leak(s.to_owned().into_boxed_str()))
+}
+
+/// Reads the records of a `results.csv` back, for `--report`. Per-iteration times are
+/// not in the file: each record gets as many iterations as it had, the first holding
+/// the total encode and solve seconds and the last the formula's size.
+pub fn from_csv(text: &str) -> Result<Vec<Record>, String> {
+    let mut lines = text.lines();
+    let header: Vec<String> = split_csv(lines.next().ok_or("empty file")?);
+    let col = |name: &str| header.iter().position(|h| h == name).ok_or(format!("no column {name}"));
+    let names = [
+        "set",
+        "map",
+        "scen",
+        "k",
+        "algorithm",
+        "eps",
+        "model",
+        "solver",
+        "cardinality",
+        "amo",
+        "one_position",
+        "status",
+        "sum_of_costs",
+        "lower_bound",
+        "makespan",
+        "wall_seconds",
+        "encode_seconds",
+        "write_seconds",
+        "solve_seconds",
+        "variables",
+        "clauses",
+        "iterations",
+        "peak_mib",
+        "load1",
+        "runs",
+        "message",
+    ];
+    let idx: Vec<usize> = names.iter().map(|n| col(n)).collect::<Result<_, _>>()?;
+    let mut out = Vec::new();
+    for (n, line) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
+        let f = split_csv(line);
+        let get = |i: usize| f.get(idx[i]).map_or("", String::as_str);
+        let num = |i: usize| get(i).parse::<f64>().unwrap_or(0.0);
+        let int = |i: usize| get(i).parse::<u64>().ok();
+        let algo = match get(4) {
+            "optimal" => Algo::Optimal,
+            "bounded" => Algo::Bounded(intern(get(5), &EPS)),
+            "unbounded" => Algo::Unbounded,
+            a => return Err(format!("line {}: unknown algorithm {a}", n + 2)),
+        };
+        let config = Config {
+            algo,
+            solver: intern(get(7), &SOLVERS),
+            cardinality: intern(get(8), &["seqcounter", "totalizer"]),
+            amo: intern(get(9), &["by-size", "pairwise", "ladder"]),
+            one_position: get(10) == "true",
+            model: intern(get(6), &["standard", "pebble"]),
+        };
+        let message = get(25).to_owned();
+        let status = match get(11) {
+            "solved" => Status::Solved,
+            "timeout" => Status::Timeout,
+            "skipped" => Status::Skipped,
+            "INVALID" => Status::Invalid(message),
+            _ => Status::Failed(message),
+        };
+        let count = int(21).unwrap_or(0) as usize;
+        let mut iters: Vec<crate::run::Iter> =
+            (0..count).map(|d| crate::run::Iter { delta: d as u32, ..Default::default() }).collect();
+        if let Some(first) = iters.first_mut() {
+            first.encode = num(16);
+            first.solve = num(18);
+        }
+        if let Some(last) = iters.last_mut() {
+            last.vars = int(19).unwrap_or(0);
+            last.clauses = int(20).unwrap_or(0);
+        }
+        let o = Outcome {
+            status,
+            wall: num(15),
+            peak_kib: (num(22) * 1024.0).round() as u64,
+            sum_of_costs: int(12),
+            lower_bound: int(13),
+            makespan: int(14),
+            iters,
+            write: num(17),
+            runs: get(24).split(';').filter_map(|w| w.parse().ok()).collect(),
+        };
+        out.push(Record {
+            set: intern(get(0), &["dense", "large", "targets", "ablation"]),
+            config,
+            map: intern(get(1), &[]),
+            scen: get(2).to_owned(),
+            k: get(3).parse().map_err(|_| format!("line {}: bad k", n + 2))?,
+            load: num(23),
+            out: o,
+        });
+    }
+    Ok(out)
+}
+
+/// Returns `1,234,567`.
+pub fn thousands(n: u64) -> String {
+    let s = n.to_string();
+    let mut out = String::new();
+    for (i, ch) in s.chars().enumerate() {
+        if i > 0 && (s.len() - i) % 3 == 0 {
+            out.push(',');
+        }
+        out.push(ch);
+    }
+    out
+}
+
+/// The header of the rows table.
+pub const ROWS_HEADER: &str = "| instance | K | configuration | status | SoC | LB | SoC/LB | makespan | wall s | enc+write % | vars | clauses | iters | peak MiB |\n|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|";
+
+/// Returns one line of the rows table.
+pub fn row_line(r: &Record) -> String {
+    let o = &r.out;
+    let status = match &o.status {
+        Status::Invalid(m) => format!("**INVALID: {}**", m.replace('|', "/")),
+        Status::Failed(m) => format!("failed: {}", m.replace('|', "/")),
+        s => s.word().to_owned(),
+    };
+    let ratio = match (o.sum_of_costs, o.lower_bound) {
+        (Some(s), Some(l)) if l > 0 => format!("{:.3}", s as f64 / l as f64),
+        _ => String::new(),
+    };
+    let ran = o.status != Status::Skipped;
+    format!(
+        "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+        r.scen,
+        r.k,
+        r.config,
+        status,
+        opt(o.sum_of_costs),
+        opt(o.lower_bound),
+        ratio,
+        opt(o.makespan),
+        if ran { format!("{:.2}", o.wall) } else { String::new() },
+        o.encode_share().map_or(String::new(), |x| format!("{:.1}", 100.0 * x)),
+        r.last().map_or(String::new(), |i| thousands(i.vars)),
+        r.last().map_or(String::new(), |i| thousands(i.clauses)),
+        if ran { o.iters.len().to_string() } else { String::new() },
+        if ran { format!("{:.0}", o.peak_kib as f64 / 1024.0) } else { String::new() },
+    )
+}
+
+/// Returns the rows table.
+pub fn rows_table(records: &[Record]) -> String {
+    let mut s = format!("{ROWS_HEADER}\n");
+    for r in records {
+        s.push_str(&row_line(r));
+        s.push('\n');
+    }
+    s
+}
+
+/// Returns the per-configuration table of each set.
+pub fn configs_table(records: &[Record], timeout: f64) -> String {
+    let mut groups: BTreeMap<(&str, String), Vec<&Record>> = BTreeMap::new();
+    for r in records {
+        groups.entry((r.set, r.config.to_string())).or_default().push(r);
+    }
+    let mut s = String::from(
+        "| set | configuration | rows | solved | success | PAR2 s | median s (solved) | max enc+write % | max peak MiB |\n\
+         |---|---|---:|---:|---:|---:|---:|---:|---:|\n",
+    );
+    for ((set, label), rs) in &groups {
+        let solved: Vec<&&Record> = rs.iter().filter(|r| r.solved()).collect();
+        let mut times: Vec<f64> = solved.iter().map(|r| r.out.wall).collect();
+        times.sort_by(f64::total_cmp);
+        let median = times.get(times.len() / 2).map_or(String::new(), |t| format!("{t:.2}"));
+        // PAR2: mean time, an unsolved row counting twice the limit.
+        let par2 = rs.iter().map(|r| if r.solved() { r.out.wall } else { 2.0 * timeout }).sum::<f64>()
+            / rs.len() as f64;
+        let share = rs.iter().filter_map(|r| r.out.encode_share()).fold(0.0, f64::max);
+        let peak = rs.iter().map(|r| r.out.peak_kib).max().unwrap_or(0) as f64 / 1024.0;
+        let _ = writeln!(
+            s,
+            "| {set} | {label} | {} | {} | {:.0}% | {par2:.1} | {median} | {:.1} | {peak:.0} |",
+            rs.len(),
+            solved.len(),
+            100.0 * solved.len() as f64 / rs.len() as f64,
+            100.0 * share
+        );
+    }
+    s
+}
+
+/// The product owner's peer figures (2 cores, 60 s limit).
+struct Peer {
+    what: &'static str,
+    scen: &'static str,
+    k: usize,
+    algo: Algo,
+    peer: &'static str,
+    kind: Kind,
+    figure: f64,
+    goal: Option<f64>,
+}
+
+#[derive(PartialEq)]
+enum Kind {
+    Clauses,
+    Seconds,
+    Cost,
+}
+
+fn peers() -> Vec<Peer> {
+    let r = "random-32-32-10-random-1";
+    let e = "empty-8-8-random-1";
+    let p = |what, scen, k, algo, peer, kind, figure, goal| Peer {
+        what,
+        scen,
+        k,
+        algo,
+        peer,
+        kind,
+        figure,
+        goal,
+    };
+    vec![
+        p("clauses, K=20", r, 20, Algo::Optimal, "MAPF-encodings", Kind::Clauses, 19_093.0, Some(0.8)),
+        p("clauses, K=20", r, 20, Algo::Optimal, "reLOC", Kind::Clauses, 65_060.0, None),
+        p("clauses, K=30", r, 30, Algo::Optimal, "MAPF-encodings", Kind::Clauses, 28_376.0, Some(0.8)),
+        p("clauses, K=30", r, 30, Algo::Optimal, "reLOC", Kind::Clauses, 93_703.0, None),
+        p("clauses, K=50", r, 50, Algo::Optimal, "MAPF-encodings", Kind::Clauses, 321_732.0, Some(0.8)),
+        p("time, K=50", r, 50, Algo::Optimal, "MAPF-encodings", Kind::Seconds, 1.3, Some(0.43 / 1.3)),
+        p("time, K=50", r, 50, Algo::Optimal, "reLOC", Kind::Seconds, 3.6, None),
+        p("time, K=60", r, 60, Algo::Optimal, "MAPF-encodings", Kind::Seconds, 26.5, Some(5.0 / 26.5)),
+        p("time, K=60 (peer timed out)", r, 60, Algo::Optimal, "reLOC", Kind::Seconds, 60.0, None),
+        p("cost, K=60 (optimum)", r, 60, Algo::Optimal, "MAPF-encodings", Kind::Cost, 1338.0, Some(1.0)),
+        p("time, K=32 bounded 1.1", e, 32, Algo::Bounded("0.1"), "reLOC eMDD-SAT", Kind::Seconds, 53.0, None),
+        p("cost, K=32 bounded 1.1", e, 32, Algo::Bounded("0.1"), "reLOC eMDD-SAT", Kind::Cost, 178.0, None),
+    ]
+}
+
+/// Returns the targets table: each peer figure beside ours, as a ratio.
+pub fn targets_table(records: &[Record]) -> String {
+    let mut s = String::from(
+        "| figure | peer | peer figure | ours (solver) | ours | ratio | target ratio | met |\n\
+         |---|---|---:|---|---:|---:|---:|---|\n",
+    );
+    let default_mods = |c: &Config| c.mods().is_empty();
+    for p in peers() {
+        let rows: Vec<&Record> = records
+            .iter()
+            .filter(|r| r.scen == p.scen && r.k == p.k && r.config.algo == p.algo && default_mods(&r.config))
+            .filter(|r| r.set != "ablation")
+            .collect();
+        let mut seen = BTreeSet::new();
+        for solver in SOLVERS {
+            if p.kind == Kind::Clauses && !seen.is_empty() {
+                break; // the formula does not depend on the solver
+            }
+            let Some(r) = rows.iter().find(|r| r.config.solver == solver && r.solved()).copied() else {
+                if let Some(r) = rows.iter().find(|r| r.config.solver == solver) {
+                    let _ = writeln!(
+                        s,
+                        "| {} | {} | {} | {solver} | {} | | {} | no |",
+                        p.what,
+                        p.peer,
+                        fig(&p.kind, p.figure),
+                        r.out.status.word(),
+                        p.goal.map_or(String::new(), |g| format!("<= {g:.2}"))
+                    );
+                }
+                continue;
+            };
+            seen.insert(solver);
+            let ours = match p.kind {
+                Kind::Clauses => r.last().map_or(0.0, |i| i.clauses as f64),
+                Kind::Seconds => r.out.wall,
+                Kind::Cost => r.out.sum_of_costs.unwrap_or(0) as f64,
+            };
+            let ratio = ours / p.figure;
+            let met =
+                p.goal.map_or(
+                    String::new(),
+                    |g| if ratio <= g + 1e-9 { "yes".into() } else { "**no**".into() },
+                );
+            let who = if p.kind == Kind::Clauses { "(any)".to_owned() } else { solver.to_owned() };
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {who} | {} | {ratio:.3} | {} | {met} |",
+                p.what,
+                p.peer,
+                fig(&p.kind, p.figure),
+                fig(&p.kind, ours),
+                p.goal.map_or(String::new(), |g| format!("<= {g:.2}"))
+            );
+        }
+    }
+    let shares: Vec<(f64, &Record)> = records
+        .iter()
+        .filter(|r| r.set != "ablation")
+        .filter_map(|r| r.out.encode_share().map(|x| (x, r)))
+        .collect();
+    for (what, min_wall) in [("every row", 0.0), ("rows over 1 s", 1.0)] {
+        let rows: Vec<&(f64, &Record)> = shares.iter().filter(|(_, r)| r.out.wall >= min_wall).collect();
+        let over = rows.iter().filter(|(x, _)| *x > 0.10).count();
+        if let Some((worst, r)) = rows.iter().max_by(|a, b| a.0.total_cmp(&b.0)) {
+            let _ = writeln!(
+                s,
+                "| encoding + writing share of wall time, worst of {what} ({}, {:.2} s) | | | | {:.1}% | | <= 10% | {} |",
+                r.id(),
+                r.out.wall,
+                100.0 * worst,
+                if over == 0 { "yes".to_owned() } else { format!("**no** ({over} of {} rows above)", rows.len()) }
+            );
+        }
+    }
+    s
+}
+
+fn fig(kind: &Kind, v: f64) -> String {
+    match kind {
+        Kind::Seconds => format!("{v:.2} s"),
+        _ => thousands(v.round() as u64),
+    }
+}
+
+/// Returns the ablation tables (empty without ablation rows): per encoding choice and
+/// hard row, the wall time and its ratio to the default (embedded solver, default
+/// flags, same algorithm), then the clauses of the last formula.
+pub fn ablation_table(records: &[Record]) -> String {
+    let rows: Vec<&Record> = records.iter().filter(|r| r.set == "ablation").collect();
+    if rows.is_empty() {
+        return String::new();
+    }
+    let mut columns: Vec<(String, usize, Algo)> = Vec::new();
+    let mut variants: Vec<String> = Vec::new();
+    for r in &rows {
+        let col = (r.scen.clone(), r.k, r.config.algo);
+        if !columns.contains(&col) {
+            columns.push(col);
+        }
+        let v = variant(&r.config);
+        if !variants.contains(&v) {
+            variants.push(v);
+        }
+    }
+    let find = |v: &str, c: &(String, usize, Algo)| {
+        rows.iter()
+            .find(|r| variant(&r.config) == v && r.scen == c.0 && r.k == c.1 && r.config.algo == c.2)
+            .copied()
+    };
+    let (mut head, mut sep) = (String::new(), String::new());
+    for (scen, k, algo) in &columns {
+        let _ = write!(head, " {scen} K={k} {} |", algo.label());
+        sep.push_str("---:|");
+    }
+    let mut time = format!(
+        "| solver and flags | total s | geomean ratio (default >= 1 s) |{head}\n|---|---:|---:|{sep}\n"
+    );
+    let mut size = format!("| solver and flags |{head}\n|---|{sep}\n");
+    for v in &variants {
+        // Rows the default solved in at least 1 s, where process start-up does not dominate.
+        let (mut total, mut logs, mut n, mut unsolved) = (0.0, 0.0, 0, 0);
+        for c in &columns {
+            match find(v, c) {
+                Some(r) if r.solved() => {
+                    total += r.out.wall;
+                    if let Some(b) = find("embedded", c).filter(|b| b.solved() && b.out.wall >= 1.0) {
+                        logs += (r.out.wall / b.out.wall).ln();
+                        n += 1;
+                    }
+                }
+                Some(r) => {
+                    total += r.out.wall;
+                    unsolved += 1;
+                }
+                None => {}
+            }
+        }
+        let geo = if n > 0 { format!("{:.2}x over {n}", (logs / f64::from(n)).exp()) } else { String::new() };
+        let unsolved = if unsolved > 0 { format!(" ({unsolved} unsolved)") } else { String::new() };
+        let _ = write!(time, "| {v} | {total:.1}{unsolved} | {geo} |");
+        let _ = write!(size, "| {v} |");
+        for c in &columns {
+            let base = find("embedded", c).filter(|b| b.solved()).map(|b| b.out.wall);
+            let cell = match find(v, c) {
+                Some(r) if r.solved() => match base {
+                    Some(b) if b > 0.0 && v != "embedded" => {
+                        format!("{:.2} s ({:.2}x)", r.out.wall, r.out.wall / b)
+                    }
+                    _ => format!("{:.2} s", r.out.wall),
+                },
+                Some(r) => r.out.status.word().to_owned(),
+                None => String::new(),
+            };
+            let _ = write!(time, " {cell} |");
+            let clauses = find(v, c).and_then(|r| r.last().map(|i| thousands(i.clauses))).unwrap_or_default();
+            let _ = write!(size, " {clauses} |");
+        }
+        time.push('\n');
+        size.push('\n');
+    }
+    format!(
+        "Wall seconds of the whole search (ratio to the first line, the default: embedded solver, \
+         `--cardinality seqcounter --amo by-size`, no `--one-position`):\n\n{time}\n\
+         Clauses of the last formula:\n\n{size}"
+    )
+}
+
+/// Returns a configuration without its algorithm: `embedded`, `kissat totalizer`.
+fn variant(c: &Config) -> String {
+    let m = c.mods();
+    if m.is_empty() {
+        c.solver.to_owned()
+    } else {
+        format!("{} {m}", c.solver)
+    }
+}
+
+/// Returns the consistency problems across rows (empty when all is well).
+pub fn checks(records: &[Record]) -> Vec<String> {
+    let mut problems = Vec::new();
+    for r in records {
+        if let Status::Invalid(m) = &r.out.status {
+            problems.push(format!("INVALID plan: {}: {m}", r.id()));
+        }
+    }
+    let mut by_instance: BTreeMap<(&str, usize, &str), Vec<&Record>> = BTreeMap::new();
+    for r in records.iter().filter(|r| r.solved()) {
+        by_instance.entry((r.scen.as_str(), r.k, r.config.model)).or_default().push(r);
+    }
+    for ((scen, k, _), rs) in by_instance {
+        let max_lb = rs.iter().filter_map(|r| r.out.lower_bound.map(|l| (l, r))).max_by_key(|x| x.0);
+        let min_soc = rs.iter().filter_map(|r| r.out.sum_of_costs.map(|s| (s, r))).min_by_key(|x| x.0);
+        if let (Some((lb, a)), Some((soc, b))) = (max_lb, min_soc) {
+            if lb > soc {
+                problems.push(format!(
+                    "{scen} K={k}: lower bound {lb} ({}) exceeds the cost {soc} of a plan ({})",
+                    a.config, b.config
+                ));
+            }
+        }
+        let optimal: BTreeSet<u64> =
+            rs.iter().filter(|r| r.config.algo == Algo::Optimal).filter_map(|r| r.out.sum_of_costs).collect();
+        if optimal.len() > 1 {
+            problems.push(format!("{scen} K={k}: optimal rows disagree on the optimum: {optimal:?}"));
+        }
+    }
+    problems
+}
+
+/// Returns the best proven lower bound of each instance.
+fn best_bounds(records: &[Record]) -> BTreeMap<(String, usize), u64> {
+    let mut best: BTreeMap<(String, usize), u64> = BTreeMap::new();
+    for r in records.iter().filter(|r| r.solved()) {
+        if let Some(lb) = r.out.lower_bound {
+            let e = best.entry((r.scen.clone(), r.k)).or_insert(0);
+            *e = (*e).max(lb);
+        }
+    }
+    best
+}
+
+/// The configurations of the pictures: rows of `set`, by configuration.
+fn plotted<'a>(records: &'a [Record], set: &str) -> BTreeMap<Config, Vec<&'a Record>> {
+    let mut groups: BTreeMap<Config, Vec<&Record>> = BTreeMap::new();
+    for r in records.iter().filter(|r| r.set == set) {
+        groups.entry(r.config).or_default().push(r);
+    }
+    groups
+}
+
+/// Returns the cactus plot of `set`: each configuration's solved runtimes, sorted.
+pub fn cactus(records: &[Record], timeout: f64, set: &str) -> Chart {
+    let groups = plotted(records, set);
+    let mut most = 1;
+    let series = groups
+        .iter()
+        .map(|(config, rs)| {
+            let mut t: Vec<f64> = rs.iter().filter(|r| r.solved()).map(|r| r.out.wall).collect();
+            t.sort_by(f64::total_cmp);
+            most = most.max(t.len());
+            Series {
+                name: format!("{config} ({}/{})", t.len(), rs.len()),
+                points: t.iter().enumerate().map(|(i, &t)| ((i + 1) as f64, t)).collect(),
+            }
+        })
+        .collect();
+    Chart {
+        title: format!("Cactus plot: {set} instances solved within a time"),
+        x_label: "instances solved".into(),
+        y_label: "wall seconds (log)".into(),
+        x: Scale::Linear(0.0, most.max(5) as f64),
+        y: Scale::Log(0.01, timeout.max(0.1)),
+        series,
+    }
+}
+
+/// Returns the success rate on `set` against the suboptimality bound, from unbounded
+/// and 1.1 down to 1.0, one line per solver.
+pub fn success(records: &[Record], set: &str) -> Chart {
+    let mut algos = vec![Algo::Unbounded];
+    algos.extend(EPS.iter().rev().map(|e| Algo::Bounded(e)));
+    algos.push(Algo::Optimal);
+    let labels: Vec<String> = algos
+        .iter()
+        .map(|a| match a {
+            Algo::Unbounded => "unbounded".to_owned(),
+            Algo::Optimal => "1.0".to_owned(),
+            a => a.label().trim_start_matches("bounded ").to_owned(),
+        })
+        .collect();
+    let groups = plotted(records, set);
+    let mut series = Vec::new();
+    for solver in SOLVERS {
+        let mut points = Vec::new();
+        for (i, algo) in algos.iter().enumerate() {
+            let config = Config::new(*algo, solver);
+            if let Some(rs) = groups.get(&config) {
+                let ok = rs.iter().filter(|r| r.solved()).count();
+                points.push((i as f64, 100.0 * ok as f64 / rs.len() as f64));
+            }
+        }
+        if !points.is_empty() {
+            series.push(Series { name: solver.to_owned(), points });
+        }
+    }
+    Chart {
+        title: format!("Success rate against the suboptimality bound ({set} set)"),
+        x_label: "suboptimality bound (1 + eps)".into(),
+        y_label: "instances solved (%)".into(),
+        x: Scale::Categories(labels),
+        y: Scale::Linear(0.0, 100.0),
+        series,
+    }
+}
+
+/// Returns the sorted sums of costs of each suboptimal configuration over the best proven
+/// lower bound, on the instances of `set` that every plotted configuration solved.
+pub fn costs(records: &[Record], set: &str) -> Chart {
+    let best = best_bounds(records);
+    let groups: BTreeMap<Config, Vec<&Record>> =
+        plotted(records, set).into_iter().filter(|(c, _)| c.algo != Algo::Optimal).collect();
+    let solved_by = |rs: &Vec<&Record>| -> BTreeSet<(String, usize)> {
+        rs.iter().filter(|r| r.solved()).map(|r| (r.scen.clone(), r.k)).collect()
+    };
+    let common = groups
+        .values()
+        .map(solved_by)
+        .reduce(|a, b| a.intersection(&b).cloned().collect())
+        .unwrap_or_default();
+    let mut top: f64 = 1.02;
+    let series = groups
+        .iter()
+        .map(|(config, rs)| {
+            let mut v: Vec<f64> = rs
+                .iter()
+                .filter(|r| r.solved() && common.contains(&(r.scen.clone(), r.k)))
+                .filter_map(|r| {
+                    let lb = *best.get(&(r.scen.clone(), r.k))?;
+                    Some(if lb == 0 { 1.0 } else { r.out.sum_of_costs? as f64 / lb as f64 })
+                })
+                .collect();
+            v.sort_by(f64::total_cmp);
+            top = top.max(v.last().copied().unwrap_or(1.0));
+            Series {
+                name: config.to_string(),
+                points: v.iter().enumerate().map(|(i, &x)| ((i + 1) as f64, x)).collect(),
+            }
+        })
+        .collect();
+    Chart {
+        title: format!(
+            "Sorted sums of costs / best lower bound ({} {set} instances all solved)",
+            common.len()
+        ),
+        x_label: "instances (sorted by ratio)".into(),
+        y_label: "sum of costs / best lower bound".into(),
+        x: Scale::Linear(0.0, common.len().max(5) as f64),
+        y: Scale::Linear(1.0, (top * 100.0).ceil() / 100.0),
+        series,
+    }
+}
