@@ -4,9 +4,7 @@
 //! folder in MAPF_SAT_BENCHMARKS). Each row: distances + MDDs + clauses, then writing
 //! the DIMACS text to memory, best of 3 runs.
 
-use mapf_sat::algorithm::Algorithm;
-use mapf_sat::amo::Amo;
-use mapf_sat::cardinality::Cardinality;
+use mapf_sat::algorithm::{Algorithm, Eps};
 use mapf_sat::distances::Distances;
 use mapf_sat::encode::{self, Params};
 use mapf_sat::instance::movingai;
@@ -40,16 +38,7 @@ fn main() {
         for _ in 0..3 {
             let t0 = Instant::now();
             let dist = Distances::new(&instance).expect("distances");
-            let params = Params {
-                model: Model::Standard,
-                algorithm: Algorithm::Optimal,
-                mu: dist.mu0() + delta,
-                delta,
-                delta_prime: Some(u64::from(delta)),
-                amo: Amo::BySize,
-                one_position: false,
-                cardinality: Cardinality::Seqcounter,
-            };
+            let params = Params::iteration(Model::Standard, Algorithm::Optimal, &dist, delta, Eps::ZERO);
             let enc = encode::encode(&instance, &dist, &params).expect("encode");
             let t1 = Instant::now();
             let mut out = Vec::with_capacity(1 << 20);

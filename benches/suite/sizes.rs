@@ -7,7 +7,7 @@
 //! re-proves it whenever it solves one of these instances optimally (see [`check`]).
 
 use crate::report::{thousands, Record};
-use mapf_sat::algorithm::Algorithm;
+use mapf_sat::algorithm::{Algorithm, Eps};
 use mapf_sat::amo::Amo;
 use mapf_sat::cardinality::Cardinality;
 use mapf_sat::distances::Distances;
@@ -48,16 +48,7 @@ const FAMILIES: [Family; 7] = [
 ];
 
 fn params(dist: &Distances, delta: u32) -> Params {
-    Params {
-        model: Model::Standard,
-        algorithm: Algorithm::Optimal,
-        mu: dist.mu0() + delta,
-        delta,
-        delta_prime: Some(u64::from(delta)),
-        amo: Amo::BySize,
-        one_position: false,
-        cardinality: Cardinality::Seqcounter,
-    }
+    Params::iteration(Model::Standard, Algorithm::Optimal, dist, delta, Eps::ZERO)
 }
 
 fn cell(enc: &Encoding, f: Family) -> String {

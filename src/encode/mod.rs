@@ -48,6 +48,31 @@ pub struct Params {
     pub cardinality: Cardinality,
 }
 
+impl Params {
+    /// Returns the parameters of iteration `delta` of `algorithm` (horizon mu0 + Delta,
+    /// Delta' by the algorithm) with the default encodings: at-most-one by size, no
+    /// one_position, the sequential counter.
+    #[must_use]
+    pub fn iteration(
+        model: Model,
+        algorithm: Algorithm,
+        dist: &Distances,
+        delta: u32,
+        eps: crate::algorithm::Eps,
+    ) -> Params {
+        Params {
+            model,
+            algorithm,
+            mu: dist.mu0() + delta,
+            delta,
+            delta_prime: algorithm.delta_prime(delta, dist.xi0(), eps),
+            amo: Amo::BySize,
+            one_position: false,
+            cardinality: Cardinality::Seqcounter,
+        }
+    }
+}
+
 /// A clause family (or the node variables, `At`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Family {

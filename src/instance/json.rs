@@ -57,12 +57,7 @@ pub fn load(path: &Path, agents: Option<usize>) -> Result<Instance, InputError> 
 /// # Errors
 /// An [`InputError`] naming `path` and the defect.
 pub fn parse(text: &str, path: &str, agents: Option<usize>) -> Result<Instance, InputError> {
-    let raw: RawInstance = serde_json::from_str(text).map_err(|e| InputError {
-        path: path.to_owned(),
-        line: Some(e.line()),
-        column: Some(e.column()),
-        kind: InputErrorKind::Json(serde_message(&e)),
-    })?;
+    let raw: RawInstance = serde_json::from_str(text).map_err(|e| syntax_error(path, &e))?;
     // Semantic errors name the value's JSON path, and the line and column where it starts.
     let invalid = |steps: &[Step<'_>], message: String| {
         let (line, column) = locate(text, steps).map_or((None, None), |(l, c)| (Some(l), Some(c)));
@@ -141,6 +136,16 @@ pub fn parse(text: &str, path: &str, agents: Option<usize>) -> Result<Instance, 
 /// Returns serde_json's message for an error that already carries its line and column:
 /// without the " at line L column C" serde_json appends, and with control characters
 /// (a newline in an unknown field's name) escaped, so the error stays one line.
+/// Returns the [`InputError`] of a serde_json syntax or shape error in file `path`.
+pub(crate) fn syntax_error(path: &str, e: &serde_json::Error) -> InputError {
+    InputError {
+        path: path.to_owned(),
+        line: Some(e.line()),
+        column: Some(e.column()),
+        kind: InputErrorKind::Json(serde_message(e)),
+    }
+}
+
 pub(crate) fn serde_message(e: &serde_json::Error) -> String {
     let msg = e.to_string();
     let msg = match msg.rfind(" at line ") {

@@ -20,7 +20,7 @@ use super::{
     PlanFile,
 };
 use crate::graph::{Shape, Vertex};
-use crate::instance::json::serde_message;
+use crate::instance::json::syntax_error;
 use crate::instance::jsonpath::{json_path, locate, Step};
 use crate::instance::{InputError, InputErrorKind, Instance};
 use crate::model::Model;
@@ -95,12 +95,7 @@ impl<'de> Deserialize<'de> for RawPos {
 
 /// Parses a plan file; `path` names it in errors.
 pub(crate) fn parse(text: &str, path: &str, instance: &Instance) -> Result<PlanFile, InputError> {
-    let raw: RawPlan = serde_json::from_str(text).map_err(|e| InputError {
-        path: path.to_owned(),
-        line: Some(e.line()),
-        column: Some(e.column()),
-        kind: InputErrorKind::Json(serde_message(&e)),
-    })?;
+    let raw: RawPlan = serde_json::from_str(text).map_err(|e| syntax_error(path, &e))?;
     let invalid = |steps: &[Step<'_>], message: String| {
         let (line, column) = locate(text, steps).map_or((None, None), |(l, c)| (Some(l), Some(c)));
         InputError {
