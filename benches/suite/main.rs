@@ -36,7 +36,7 @@ use std::time::Instant;
 /// Which rows to run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum MatrixName {
-    /// About 10 minutes: the dense set's first scen, small ladders, plus the target rows.
+    /// About 12 minutes here: the dense set's first scen, short ladders, the large maps with few agents, the target rows.
     Default,
     /// The paper's sets: dense and large maps, --scens scens per map, every algorithm and solver.
     Full,
@@ -87,7 +87,8 @@ struct Args {
     /// Run nothing: re-make summary.md and the pictures from this results.csv (into --out).
     #[arg(long, value_name = "CSV", conflicts_with_all = ["full", "dry_run", "filter"])]
     report: Option<PathBuf>,
-    /// Passed by `cargo bench`; ignored.
+    /// Passed by `cargo bench`. Without it (`cargo test --all-targets` runs benches
+    /// without it) the suite does nothing rather than start a 12-minute matrix.
     #[arg(long, hide = true)]
     bench: bool,
 }
@@ -272,6 +273,10 @@ fn main() -> ExitCode {
     let out_dir = args.out.clone().unwrap_or_else(|| crate_dir.join("target/bench"));
     let matrix_name = if args.full { MatrixName::Full } else { args.matrix };
     let plan = plan(&args, matrix_name);
+    if !args.bench && !args.dry_run && args.report.is_none() {
+        eprintln!("suite: not started by `cargo bench` (no --bench): nothing run; see docs/benchmarks.md");
+        return ExitCode::SUCCESS;
+    }
     if args.dry_run {
         for (l, ks) in &plan {
             for k in ks {
@@ -334,6 +339,7 @@ fn main() -> ExitCode {
         problems.iter().map(|p| format!("- **{p}**\n")).collect()
     };
     let pictures: String = files.iter().map(|p| format!("![{p}]({p})\n\n")).collect();
+    let pictures = if pictures.is_empty() { "(no dense or large rows)\n\n".to_owned() } else { pictures };
     let sizes = if sizes.is_empty() { sizes } else { format!("## Formula sizes\n\n{sizes}\n") };
     let summary = format!(
         "# Benchmark summary\n\n{info}\n## Targets\n\n{targets}\n## Configurations\n\n{configs}\n{ablation}\
@@ -345,7 +351,9 @@ fn main() -> ExitCode {
         println!("{}", report::rows_table(&records));
     }
     println!("\n{info}\n{targets}\n{configs}\n{ablation}{checks}");
-    eprintln!("suite: wrote {} (results.csv, summary.md, {})", out_dir.display(), files.join(", "));
+    let written: Vec<String> =
+        ["results.csv".to_owned(), "summary.md".to_owned()].into_iter().chain(files).collect();
+    eprintln!("suite: wrote {} ({})", out_dir.display(), written.join(", "));
     if problems.is_empty() {
         ExitCode::SUCCESS
     } else {

@@ -184,7 +184,7 @@ fn fixed(config: Config, map: &'static str, ks: Vec<usize>, set: &'static str) -
     Ladder { keep_going: true, set, ..ladder(config, map, 1, ks) }
 }
 
-/// The default matrix (about 10 minutes here): the dense set's first scen with ladders
+/// The default matrix (about 12 minutes here): the dense set's first scen with ladders
 /// that stop short of the 60 s wall, the six algorithms with the embedded solver and
 /// optimal, 1.1-bounded and unbounded with kissat and cadical; the large maps' first
 /// scen with few agents (embedded); and the rows the targets name.

@@ -629,6 +629,7 @@ pub fn cactus(records: &[Record], timeout: f64, set: &str) -> Chart {
         x: Scale::Linear(0.0, most.max(5) as f64),
         y: Scale::Log(0.01, timeout.max(0.1)),
         series,
+        dash_each: false,
     }
 }
 
@@ -661,13 +662,17 @@ pub fn success(records: &[Record], set: &str) -> Chart {
             series.push(Series { name: solver.to_owned(), points });
         }
     }
+    // Zoom in on the range the rates span, in steps of 10 percentage points.
+    let lowest = series.iter().flat_map(|s| s.points.iter().map(|p| p.1)).fold(100.0, f64::min);
+    let low = (((lowest - 5.0) / 10.0).floor() * 10.0).max(0.0);
     Chart {
         title: format!("Success rate against the suboptimality bound ({set} set)"),
         x_label: "suboptimality bound (1 + eps)".into(),
         y_label: "instances solved (%)".into(),
         x: Scale::Categories(labels),
-        y: Scale::Linear(0.0, 100.0),
+        y: Scale::Linear(low, 100.0),
         series,
+        dash_each: true,
     }
 }
 
@@ -715,5 +720,6 @@ pub fn costs(records: &[Record], set: &str) -> Chart {
         x: Scale::Linear(0.0, common.len().max(5) as f64),
         y: Scale::Linear(1.0, (top * 100.0).ceil() / 100.0),
         series,
+        dash_each: false,
     }
 }

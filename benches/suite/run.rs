@@ -324,7 +324,8 @@ fn parse_enum<T: clap::ValueEnum>(s: &str) -> Result<T, String> {
 
 /// Returns the seconds an external preset spent writing the row's DIMACS files: each
 /// finished iteration's formula is rebuilt with the library and written, header and
-/// all, to a file in the scratch folder, as the presets do.
+/// all, to a fresh file in the scratch folder (in the system temp folder, as the
+/// presets' files are), best of 3.
 fn write_seconds(
     env: &Env,
     config: &Config,
@@ -358,15 +359,21 @@ fn write_seconds(
         let comments = mapf_sat::header::comments("mapf-drive", argv, &instance, &dist, &enc);
         // As the presets do: a fresh temp file in the system temp folder. Its removal
         // (on drop) is not timed, as the presets remove theirs after the solver ran.
-        let t0 = Instant::now();
-        let mut file = tempfile::Builder::new()
-            .prefix("mapf-sat-")
-            .suffix(".cnf")
-            .tempfile_in(&env.scratch)
-            .map_err(|e| e.to_string())?;
-        enc.cnf.write_dimacs(&comments, &mut file).map_err(|e| e.to_string())?;
-        total += t0.elapsed().as_secs_f64();
-        drop(file);
+        // Best of 3: creating a file can wait behind other processes' disk writes, and
+        // that wait happens at some other moment than the row's own writes did.
+        let mut best = f64::MAX;
+        for _ in 0..3 {
+            let t0 = Instant::now();
+            let mut file = tempfile::Builder::new()
+                .prefix("mapf-sat-")
+                .suffix(".cnf")
+                .tempfile_in(&env.scratch)
+                .map_err(|e| e.to_string())?;
+            enc.cnf.write_dimacs(&comments, &mut file).map_err(|e| e.to_string())?;
+            best = best.min(t0.elapsed().as_secs_f64());
+            drop(file);
+        }
+        total += best;
     }
     Ok(total)
 }

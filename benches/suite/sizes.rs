@@ -7,7 +7,7 @@
 //! re-proves it whenever it solves one of these instances optimally (see [`check`]).
 
 use crate::report::{thousands, Record};
-use mapf_sat::algorithm::{Algorithm, Eps};
+use mapf_sat::algorithm::Algorithm;
 use mapf_sat::amo::Amo;
 use mapf_sat::cardinality::Cardinality;
 use mapf_sat::distances::Distances;
@@ -48,7 +48,16 @@ const FAMILIES: [Family; 7] = [
 ];
 
 fn params(dist: &Distances, delta: u32) -> Params {
-    Params::iteration(Model::Standard, Algorithm::Optimal, dist, delta, Eps::ZERO)
+    Params {
+        model: Model::Standard,
+        algorithm: Algorithm::Optimal,
+        mu: dist.mu0() + delta,
+        delta,
+        delta_prime: Some(u64::from(delta)),
+        amo: Amo::BySize,
+        one_position: false,
+        cardinality: Cardinality::Seqcounter,
+    }
 }
 
 fn cell(enc: &Encoding, f: Family) -> String {
@@ -88,8 +97,8 @@ pub fn report(root: &Path) -> String {
          |---|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     let mut speed = String::from(
-        "| instance | K | Delta* | clauses | encode s | Mclauses/s encoded | header s | write s (memory) | write s (file) | MB | MB/s (file) | Mclauses/s written |\n\
-         |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+        "| instance | K | Delta* | clauses | encode s | of which BFS s | Mclauses/s encoded | header s | write s (memory) | write s (file) | MB | MB/s (file) | Mclauses/s written |\n\
+         |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     for (scen, k, delta, _) in INSTANCES {
         let Some((instance, dist)) = load(root, scen, k) else {
@@ -116,12 +125,13 @@ pub fn report(root: &Path) -> String {
         }
         choices.push('\n');
         // Throughput: best of 3 of each step.
-        let (mut enc_s, mut head_s, mut mem_s, mut file_s, mut bytes) =
-            (f64::MAX, f64::MAX, f64::MAX, f64::MAX, 0);
+        let (mut enc_s, mut bfs_s, mut head_s, mut mem_s, mut file_s, mut bytes) =
+            (f64::MAX, f64::MAX, f64::MAX, f64::MAX, f64::MAX, 0);
         let path = std::env::temp_dir().join(format!("mapf-sat-suite-{}.cnf", std::process::id()));
         for _ in 0..3 {
             let t0 = Instant::now();
             let Ok(d) = Distances::new(&instance) else { break };
+            bfs_s = bfs_s.min(t0.elapsed().as_secs_f64());
             let Ok(e) = encode::encode(&instance, &d, &base) else { break };
             enc_s = enc_s.min(t0.elapsed().as_secs_f64());
             let th = Instant::now();
@@ -147,7 +157,7 @@ pub fn report(root: &Path) -> String {
         let mb = bytes as f64 / 1e6;
         let _ = writeln!(
             speed,
-            "| {scen} | {k} | {delta} | {} | {enc_s:.3} | {:.1} | {head_s:.3} | {mem_s:.3} | {file_s:.3} | {mb:.1} | {:.0} | {:.1} |",
+            "| {scen} | {k} | {delta} | {} | {enc_s:.3} | {bfs_s:.3} | {:.1} | {head_s:.3} | {mem_s:.3} | {file_s:.3} | {mb:.1} | {:.0} | {:.1} |",
             thousands(c as u64),
             c / enc_s / 1e6,
             mb / file_s,
@@ -160,7 +170,8 @@ pub fn report(root: &Path) -> String {
          `--one-position`); `following` and `one_position` add nothing here.\n\n{fam}\n\
          ### Total clauses (variables) under each encoding choice\n\n{choices}\n\
          ### Encoder and writer throughput (best of 3)\n\n\
-         \"encode\" is BFS distances, MDDs and every clause; \"header\" builds the `c` lines (variable map) \
+         \"encode\" is BFS distances, MDDs and every clause (\"of which BFS\" the distances alone, \
+         which `mapf-drive` computes once and does not count in `encode_seconds`); \"header\" builds the `c` lines (variable map) \
          that `mapf-drive` builds for every solver; \"write\" formats DIMACS (without the header) \
          into memory, or into a file in the system temp folder as the solver presets do.\n\n{speed}"
     )

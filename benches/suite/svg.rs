@@ -99,6 +99,9 @@ pub struct Chart {
     pub y: Scale,
     /// The lines.
     pub series: Vec<Series>,
+    /// Give every series its own dash pattern, so that lines drawn on top of each other
+    /// stay visible (otherwise only series past the tenth are dashed).
+    pub dash_each: bool,
 }
 
 /// Ten distinguishable colours (Tableau 10); series past ten repeat them dashed.
@@ -176,11 +179,25 @@ impl Chart {
         );
         for (i, series) in self.series.iter().enumerate() {
             let color = PALETTE[i % PALETTE.len()];
-            let dash = DASHES[(i / PALETTE.len()) % DASHES.len()];
+            let dash = if self.dash_each {
+                DASHES[i % DASHES.len()]
+            } else {
+                DASHES[(i / PALETTE.len()) % DASHES.len()]
+            };
             let dash = if dash.is_empty() { String::new() } else { format!(r#" stroke-dasharray="{dash}""#) };
-            let pts: Vec<String> =
-                series.points.iter().map(|&(x, y)| format!("{:.0},{:.0}", px(x), py(y))).collect();
-            if pts.len() > 1 {
+            // On a categorical axis a missing category breaks the line: nothing was
+            // measured there, so nothing is drawn between its neighbours.
+            let gap = |a: f64, b: f64| matches!(self.x, Scale::Categories(_)) && b - a > 1.5;
+            let mut runs: Vec<Vec<(f64, f64)>> = Vec::new();
+            for &p in &series.points {
+                match runs.last_mut() {
+                    Some(run) if run.last().is_some_and(|q| !gap(q.0, p.0)) => run.push(p),
+                    _ => runs.push(vec![p]),
+                }
+            }
+            for run in runs.iter().filter(|r| r.len() > 1) {
+                let pts: Vec<String> =
+                    run.iter().map(|&(x, y)| format!("{:.0},{:.0}", px(x), py(y))).collect();
                 let _ = write!(
                     s,
                     r#"<polyline points="{}" fill="none" stroke="{color}" stroke-width="1.6"{dash}/>"#,
