@@ -56,6 +56,11 @@ struct Args {
     /// Largest Delta to try before giving up.
     #[arg(long, value_name = "D")]
     max_delta: Option<u32>,
+    /// How many Deltas to solve at once, a thread (and solver process) each: the
+    /// smallest undecided ones, so the answer is the same as one at a time [default: 2,
+    /// or 1 on a one-core machine]. --export and --certify solve one at a time.
+    #[arg(long, short = 'j', value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    jobs: Option<u16>,
     #[command(flatten)]
     output: OutputArgs,
     /// No progress lines on stderr.
@@ -93,6 +98,7 @@ fn run(args: &Args) -> Result<u8> {
         },
         max_delta: args.max_delta,
         max_clauses: args.formula.max_clauses,
+        jobs: args.jobs.map_or_else(search::default_jobs, usize::from),
         command: std::env::args().collect(),
     };
     let quiet = args.quiet;
@@ -110,8 +116,8 @@ fn run(args: &Args) -> Result<u8> {
     }
     let searched = search::run(&instance, &config, &mut certifier, |event| match event {
         _ if quiet => {}
-        Event::Solving { delta, mu, encoding } => {
-            let label = format!("delta {delta:>3}  mu {mu:>4}  clauses {:>10}", encoding.cnf.num_clauses());
+        Event::Solving { delta, mu, clauses, .. } => {
+            let label = format!("delta {delta:>3}  mu {mu:>4}  clauses {clauses:>10}");
             ticker = Some(progress::Ticker::start(label));
         }
         Event::Finished(it) => {

@@ -66,6 +66,46 @@ fn optimal_costs_equal_the_known_optima() {
 }
 
 #[test]
+fn jobs_give_the_plan_of_one_at_a_time() {
+    let rows: &[&[&str]] = &[
+        &["--scen", "fixtures/tiny/pocket.scen"],
+        &["--scen", "fixtures/random-32-32-10-random-1.scen", "--agents", "20"],
+        &["--scen", "fixtures/empty-8-8-random-1.scen", "--agents", "16", "--model", "pebble"],
+        &["--scen", "fixtures/empty-8-8-random-1.scen", "--agents", "20", "--eps", "0.1"],
+        &["--scen", "fixtures/random-32-32-10-random-1.scen", "--agents", "30", "--unbounded"],
+        &["--scen", "fixtures/empty-8-8-random-1.scen", "--agents", "16", "--algorithm", "makespan"],
+    ];
+    for args in rows {
+        let plans: Vec<Value> = ["1", "2", "3"]
+            .iter()
+            .map(|jobs| {
+                let (code, plan, stderr) = drive(&[args, &["--jobs", jobs, "-q"][..]].concat());
+                assert_eq!(code, 0, "{args:?} --jobs {jobs}: {stderr}");
+                plan.expect("plan")
+            })
+            .collect();
+        let deltas = |plan: &Value| -> Vec<(u64, String)> {
+            let its = plan["iterations"].as_array().expect("iterations");
+            its.iter().map(|it| (num(it, "delta"), it["answer"].as_str().unwrap_or("").to_owned())).collect()
+        };
+        let one = deltas(&plans[0]);
+        let last = one.last().expect("an iteration").0;
+        for (plan, jobs) in plans.iter().zip(1..) {
+            // The same plan, and iterations in Delta order: UNSATs (a subset of the
+            // sequential ones under jobs > 1), then the one SAT, at the same Delta.
+            assert_eq!(plan["agents"], plans[0]["agents"], "{args:?} --jobs {jobs}");
+            assert_eq!(plan["lower_bound"], plans[0]["lower_bound"], "{args:?} --jobs {jobs}");
+            let its = deltas(plan);
+            assert_eq!(its.last(), Some(&(last, "SAT".to_owned())), "{args:?} --jobs {jobs}: {its:?}");
+            let unsat = &its[..its.len() - 1];
+            assert!(unsat.iter().all(|(d, a)| a == "UNSAT" && *d < last), "{args:?} --jobs {jobs}: {its:?}");
+            assert!(unsat.windows(2).all(|w| w[0].0 < w[1].0), "{args:?} --jobs {jobs}: {its:?}");
+        }
+        assert_eq!(one.len() as u64, last + 1, "{args:?}: one at a time solves every Delta: {one:?}");
+    }
+}
+
+#[test]
 fn every_preset_finds_the_optimum() {
     let instance = ["--scen", "fixtures/random-32-32-10-random-1.scen", "--agents", "20"];
     for solver in ["kissat", "cadical", "minisat", "picosat", "cryptominisat5", "embedded", "kissat -q {}"] {
@@ -147,6 +187,7 @@ fn makespan_plans_have_the_reference_makespan() {
                 solver_timeout: None,
                 max_delta: Some(12),
                 max_clauses: mapf_sat::encode::DEFAULT_MAX_CLAUSES,
+                jobs: 2,
                 command: vec!["test".into()],
             };
             let found = search::run(&instance, &config, &mut Embedded::new(), |_| {});

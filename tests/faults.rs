@@ -26,29 +26,29 @@ fn group_alive(pgid: i32) -> bool {
     })
 }
 
-fn read_pid(path: &Path) -> Option<i32> {
-    std::fs::read_to_string(path).ok()?.trim().parse().ok()
+/// Returns the process groups of the fakes that ran (one line each).
+fn read_pids(path: &Path) -> Vec<i32> {
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    text.lines().filter_map(|l| l.trim().parse().ok()).collect()
 }
 
 /// Runs mapf-drive on the pocket fixture with `solver`, TMPDIR in a fresh folder;
-/// returns the output, the elapsed time and the fake's process group.
-fn drive(solver: &str, envs: &[(&str, &str)]) -> (Output, Duration, Option<i32>) {
+/// returns the output, the elapsed time and the fakes' process groups.
+fn drive(solver: &str, envs: &[(&str, &str)]) -> (Output, Duration, Vec<i32>) {
+    drive_on(&["--scen", "fixtures/tiny/pocket.scen"], solver, envs)
+}
+
+/// [`drive`] on the instance that `instance` flags name.
+fn drive_on(instance: &[&str], solver: &str, envs: &[(&str, &str)]) -> (Output, Duration, Vec<i32>) {
     let tmp = tempfile::tempdir().expect("tempdir");
     let pidfile = tmp.path().join("pid");
     let solver_tmp = tmp.path().join("tmp");
     std::fs::create_dir(&solver_tmp).expect("tmp");
     let mut cmd = bin("mapf-drive");
-    cmd.args([
-        "--scen",
-        "fixtures/tiny/pocket.scen",
-        "--solver",
-        solver,
-        "--solver-timeout",
-        &LIMIT.to_string(),
-        "-q",
-    ])
-    .env("TMPDIR", &solver_tmp)
-    .env("FAKE_SOLVER_PIDFILE", &pidfile);
+    cmd.args(instance)
+        .args(["--solver", solver, "--solver-timeout", &LIMIT.to_string(), "-q"])
+        .env("TMPDIR", &solver_tmp)
+        .env("FAKE_SOLVER_PIDFILE", &pidfile);
     for (k, v) in envs {
         cmd.env(k, v);
     }
@@ -57,7 +57,7 @@ fn drive(solver: &str, envs: &[(&str, &str)]) -> (Output, Duration, Option<i32>)
     let elapsed = t0.elapsed();
     let leftovers: Vec<_> = std::fs::read_dir(&solver_tmp).expect("tmp").collect();
     assert!(leftovers.is_empty(), "{solver}: temp files left: {leftovers:?}");
-    (out, elapsed, read_pid(&pidfile))
+    (out, elapsed, read_pids(&pidfile))
 }
 
 #[test]
@@ -77,16 +77,50 @@ fn every_fault_is_reported_as_itself() {
         ("flood", 4, "without an answer"),
     ];
     for &(mode, code, words) in cases {
-        let (out, elapsed, pgid) = drive(&format!("fixtures/fake-solver {mode} {{}}"), &[]);
+        let (out, elapsed, pgids) = drive(&format!("fixtures/fake-solver {mode} {{}}"), &[]);
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(code), "{mode}: {stderr}");
         assert!(stderr.contains(words), "{mode}: expected {words:?} in {stderr}");
         assert!(!stderr.contains("UNSAT"), "{mode} reported as UNSAT: {stderr}");
         assert!(out.stdout.is_empty(), "{mode}: a plan was written");
         assert!(elapsed.as_secs_f64() < LIMIT + 1.5, "{mode} took {elapsed:?}");
-        let pgid = pgid.unwrap_or_else(|| panic!("{mode}: the fake never ran"));
-        assert!(!group_alive(pgid), "{mode}: solver processes survive in group {pgid}");
+        assert!(!pgids.is_empty(), "{mode}: the fake never ran");
+        for pgid in pgids {
+            assert!(!group_alive(pgid), "{mode}: solver processes survive in group {pgid}");
+        }
     }
+}
+
+/// Runs the search with two jobs and kissat deciding only the Deltas in `real`: every
+/// other solver call hangs and must be cancelled (killed) once another Delta makes it
+/// moot, leaving the answer of a search one at a time.
+fn cancelled_speculation(instance: &[&str], real: &str, cost: u64, lower_bound: u64) {
+    let solver = "fixtures/fake-solver real-or-hang {}";
+    let envs = [("FAKE_SOLVER_REAL", real)];
+    let (out, elapsed, pgids) = drive_on(&[instance, &["--jobs", "2"]].concat(), solver, &envs);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    let plan: serde_json::Value = serde_json::from_slice(&out.stdout).expect("plan JSON");
+    assert_eq!(plan["sum_of_costs"], cost, "{plan}");
+    assert_eq!(plan["lower_bound"], lower_bound, "{plan}");
+    assert!(elapsed.as_secs_f64() < LIMIT, "cancelling took {elapsed:?}");
+    assert!(pgids.len() >= 2, "no speculative call ran: {pgids:?}");
+    for pgid in pgids {
+        assert!(!group_alive(pgid), "solver processes survive in group {pgid}");
+    }
+}
+
+#[test]
+fn a_sat_delta_cancels_the_larger_one() {
+    // Delta* = 0 here: Delta 1 runs beside it and hangs.
+    let instance = ["--scen", "fixtures/random-32-32-10-random-1.scen", "--agents", "3"];
+    cancelled_speculation(&instance, "0", 76, 76);
+}
+
+#[test]
+fn an_unsat_delta_cancels_the_smaller_one() {
+    // pocket: Delta* = 2; Delta 0 hangs until Delta 1's UNSAT decides it.
+    cancelled_speculation(&["--scen", "fixtures/tiny/pocket.scen"], "1 2", 8, 8);
 }
 
 #[test]
@@ -121,13 +155,10 @@ fn interrupt_with(signal: i32, code: i32) {
         .spawn()
         .expect("spawn");
     let t0 = Instant::now();
-    let pgid = loop {
-        if let Some(pid) = read_pid(&pidfile) {
-            break pid;
-        }
+    while read_pids(&pidfile).is_empty() {
         assert!(t0.elapsed() < Duration::from_secs(20), "the fake solver never started");
         std::thread::sleep(Duration::from_millis(20));
-    };
+    }
     let pid = i32::try_from(child.id()).expect("pid");
     // SAFETY: sending a signal to our own child.
     unsafe { libc::kill(pid, signal) };
@@ -137,7 +168,9 @@ fn interrupt_with(signal: i32, code: i32) {
     assert_eq!(out.status.code(), Some(code), "{stderr}");
     assert!(stderr.contains("interrupted"), "{stderr}");
     assert!(t1.elapsed() < Duration::from_secs(3), "took {:?} to stop", t1.elapsed());
-    assert!(!group_alive(pgid), "the solver survived the interrupt");
+    for pgid in read_pids(&pidfile) {
+        assert!(!group_alive(pgid), "a solver survived the interrupt");
+    }
     assert!(!plan.exists(), "a plan file was written");
     let left: Vec<_> =
         std::fs::read_dir(tmp.path()).expect("dir").map(|e| e.expect("entry").file_name()).collect();

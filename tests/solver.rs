@@ -122,7 +122,7 @@ fn script(dir: &Path, name: &str, body: &str) -> String {
 }
 
 fn limit(secs: f64) -> Limits {
-    Limits { timeout: Some(Duration::from_secs_f64(secs)) }
+    Limits::timeout(Some(Duration::from_secs_f64(secs)))
 }
 
 // ---- every preset, and the embedded solver ----------------------------------------
@@ -222,6 +222,21 @@ fn embedded_timeout_is_a_limit() {
     assert!(matches!(e, SolverError::Timeout { .. }), "{e}");
     assert!(start.elapsed() < Duration::from_secs(3), "took {:?}", start.elapsed());
     assert_eq!(Error::from(e).exit_code(), exit::LIMIT);
+}
+
+#[test]
+fn embedded_cancel_stops_the_call() {
+    let limits = Limits::default();
+    let cancel = limits.cancel.clone();
+    let start = Instant::now();
+    let raiser = std::thread::spawn(move || {
+        std::thread::sleep(Duration::from_millis(200));
+        cancel.raise();
+    });
+    let e = Embedded::new().solve(&php(12), &[], &limits).unwrap_err();
+    raiser.join().expect("raiser");
+    assert!(matches!(e, SolverError::Cancelled { .. }), "{e}");
+    assert!(start.elapsed() < Duration::from_secs(2), "took {:?}", start.elapsed());
 }
 
 // ---- time limits, kill, clean-up -----------------------------------------------------

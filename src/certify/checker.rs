@@ -10,7 +10,7 @@
 //! is a [`CheckError`]: the refutation is then not certified, and the error says why.
 
 use crate::solver::process::{self, Job};
-use crate::solver::Exit;
+use crate::solver::{Cancel, Exit};
 use std::ffi::OsString;
 use std::os::unix::fs::PermissionsExt;
 use std::path::Path;
@@ -132,9 +132,15 @@ impl Checker {
         timeout: Option<Duration>,
     ) -> Result<Verdict, CheckError> {
         let args: Vec<OsString> = vec![formula.into(), proof.into()];
-        let finished =
-            process::run(&Job { solver: &self.label, program: &self.program, args, stdin: None, timeout })
-                .map_err(|source| CheckError::Run { checker: self.label.clone(), source })?;
+        let finished = process::run(&Job {
+            solver: &self.label,
+            program: &self.program,
+            args,
+            stdin: None,
+            timeout,
+            cancel: &Cancel::default(),
+        })
+        .map_err(|source| CheckError::Run { checker: self.label.clone(), source })?;
         let Some(exit) = finished.exit else {
             return Err(CheckError::Timeout {
                 checker: self.label.clone(),

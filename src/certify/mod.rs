@@ -162,6 +162,11 @@ impl Solve for Certifier<'_> {
         let _ = std::fs::remove_file(&proof);
         answer
     }
+
+    /// Certifying keeps its records in order: only a pass-through forks.
+    fn fork(&self) -> Option<Box<dyn Solve + Send>> {
+        self.options.is_none().then(|| self.inner.fork()).flatten()
+    }
 }
 
 /// Copies `records` into the UNSAT `iterations` (matched by Delta) and returns the

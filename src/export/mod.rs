@@ -379,6 +379,10 @@ impl Solve for Exporter<'_> {
         self.answered(cnf, comments, &answer, t0.elapsed().as_secs_f64());
         Ok(answer)
     }
+    /// Exporting holds the last UNSAT formula until the first SAT: only a pass-through forks.
+    fn fork(&self) -> Option<Box<dyn Solve + Send>> {
+        self.options.is_none().then(|| self.inner.fork()).flatten()
+    }
 }
 
 /// Writes `cnf` with `comments` xz-compressed (preset `level`) to `path` through a

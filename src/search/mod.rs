@@ -6,6 +6,15 @@
 //! UNSAT, which proves the optimum is at least xi0 + Delta (any plan of cost
 //! xi0 + Delta - 1 or less fits the windows and the bound of iteration Delta - 1).
 //! Solver failures and limits end the search with an error, never with a bound.
+//!
+//! With `jobs` > 1 the loop solves a window of consecutive Deltas at once, one thread
+//! each (the encoding of one overlaps the solving of another). It rests on every
+//! algorithm's formulas being monotone in Delta: a plan of F(Delta) waits one more step
+//! at the goals and is a plan of F(Delta + 1) (the windows, the horizon and Delta' only
+//! grow). So an UNSAT Delta decides every smaller one, which is abandoned, and a SAT
+//! Delta every larger one. The search ends when the smallest SAT Delta is the smallest
+//! undecided one: the same Delta, formula and (for a deterministic solver) plan as one
+//! at a time. A failure at a Delta counts only once every smaller Delta is UNSAT.
 
 pub mod progress;
 
@@ -14,14 +23,15 @@ use crate::amo::Amo;
 use crate::cardinality::Cardinality;
 use crate::decode::{self, VarMap};
 use crate::distances::Distances;
-use crate::encode::{self, Encoding, Params};
+use crate::encode::{self, Params};
 use crate::error::{Error, Result};
 use crate::graph::Vertex;
 use crate::header;
 use crate::instance::Instance;
 use crate::model::Model;
 use crate::plan::{self, Iteration};
-use crate::solver::{Answer, Limits, Solve, SolverError};
+use crate::solver::{Answer, Cancel, Limits, Solve, SolverError};
+use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 /// How to search.
@@ -47,6 +57,9 @@ pub struct Config {
     pub max_delta: Option<u32>,
     /// Largest formula to build ([`encode::check_size`]).
     pub max_clauses: u64,
+    /// How many Deltas to solve at once (1: one at a time). More than one needs a
+    /// solver that [`Solve::fork`]s; one that does not is run one at a time.
+    pub jobs: usize,
     /// The command line, for the formulas' headers.
     pub command: Vec<String>,
 }
@@ -86,6 +99,13 @@ pub enum Guarantee {
     MakespanOptimal,
 }
 
+/// Returns the default of [`Config::jobs`]: 2, or 1 on a one-core machine. Not more:
+/// beyond the optimum every further Delta is wasted work on a larger formula.
+#[must_use]
+pub fn default_jobs() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get().min(2))
+}
+
 /// Returns the sum of costs and makespan of paths that end at their arrival.
 #[must_use]
 pub fn costs(paths: &[Vec<Vertex>]) -> (u64, u64) {
@@ -102,8 +122,10 @@ pub enum Event<'a> {
         delta: u32,
         /// The horizon.
         mu: u32,
-        /// The formula.
-        encoding: &'a Encoding,
+        /// Its variables.
+        variables: u32,
+        /// Its clauses.
+        clauses: usize,
     },
     /// An iteration is done.
     Finished(&'a Iteration),
@@ -120,47 +142,211 @@ pub fn run(
     solver: &mut dyn Solve,
     mut progress: impl FnMut(Event<'_>),
 ) -> Result<Outcome> {
-    let started = Instant::now();
-    let dist = Distances::new(instance)?;
-    let (xi0, mu0) = (dist.xi0(), dist.mu0());
-    let mut iterations = Vec::new();
-    for delta in 0u32.. {
-        if config.max_delta.is_some_and(|m| delta > m) {
+    let search = Search { instance, config, dist: Distances::new(instance)?, started: Instant::now() };
+    let forks: Option<Vec<_>> =
+        if config.jobs > 1 { (0..config.jobs).map(|_| solver.fork()).collect() } else { None };
+    match forks {
+        Some(solvers) => search.window(solvers, &mut progress),
+        None => search.one_at_a_time(solver, &mut progress),
+    }
+}
+
+/// One search: the instance, its distances and the clock.
+struct Search<'a> {
+    instance: &'a Instance,
+    config: &'a Config,
+    dist: Distances,
+    started: Instant,
+}
+
+/// A solved iteration: its record, and the paths of a SAT one.
+struct Solved {
+    iteration: Iteration,
+    paths: Option<Vec<Vec<Vertex>>>,
+}
+
+/// What a worker thread of the window sends back.
+enum Message {
+    /// Delta's formula is built: (delta, mu, variables, clauses).
+    Encoded(u32, u32, u32, usize),
+    /// Delta is done, with the worker's solver to reuse.
+    Done(u32, Result<Solved>, Box<dyn Solve + Send>),
+}
+
+impl Search<'_> {
+    /// The plain loop: Delta = 0, 1, 2, ... one after the other, with `solver` itself.
+    fn one_at_a_time(&self, solver: &mut dyn Solve, progress: &mut dyn FnMut(Event<'_>)) -> Result<Outcome> {
+        let mut iterations = Vec::new();
+        for delta in 0u32.. {
+            self.may_start(delta)?;
+            let solved =
+                self.attempt(delta, solver, &Cancel::default(), &mut |delta, mu, variables, clauses| {
+                    progress(Event::Solving { delta, mu, variables, clauses });
+                })?;
+            progress(Event::Finished(&solved.iteration));
+            iterations.push(solved.iteration);
+            if let Some(paths) = solved.paths {
+                return Ok(self.outcome(delta, paths, iterations));
+            }
+        }
+        Err(Error::Limit("Delta overflowed".into()))
+    }
+
+    /// The window: up to one Delta per solver at once, always the smallest undecided
+    /// ones (see the module docs for why that is sound).
+    fn window(
+        &self,
+        mut idle: Vec<Box<dyn Solve + Send>>,
+        progress: &mut dyn FnMut(Event<'_>),
+    ) -> Result<Outcome> {
+        let (tx, rx) = mpsc::channel::<Message>();
+        std::thread::scope(|scope| {
+            // Every Delta below `lo` is UNSAT; `sat` is the smallest SAT Delta and its paths.
+            let mut lo = 0u32;
+            let mut next = 0u32;
+            let mut sat: Option<(u32, Vec<Vec<Vertex>>)> = None;
+            // Failures wait for every smaller Delta to be decided.
+            let mut failed: Option<(u32, Error)> = None;
+            let mut running: Vec<(u32, Cancel)> = Vec::new();
+            let mut iterations = Vec::new();
+            let result = loop {
+                if let Some((delta, paths)) = sat.take_if(|(d, _)| *d == lo) {
+                    break Ok(self.outcome(delta, paths, std::mem::take(&mut iterations)));
+                }
+                // A failure below `lo` is moot: a larger Delta was UNSAT.
+                failed.take_if(|(d, _)| *d < lo);
+                if let Some((_, e)) = failed.take_if(|(d, _)| *d == lo) {
+                    break Err(e);
+                }
+                let cap =
+                    [sat.as_ref().map(|s| s.0), failed.as_ref().map(|f| f.0)].into_iter().flatten().min();
+                while next < cap.unwrap_or(u32::MAX) && !idle.is_empty() {
+                    if let Err(e) = self.may_start(next) {
+                        failed = Some((next, e));
+                        break;
+                    }
+                    let (delta, cancel, tx) = (next, Cancel::default(), tx.clone());
+                    let mut solver = idle.pop().unwrap_or_else(|| unreachable!("checked non-empty"));
+                    running.push((delta, cancel.clone()));
+                    scope.spawn(move || {
+                        let solved = self.attempt(delta, solver.as_mut(), &cancel, &mut |d, mu, v, c| {
+                            let _ = tx.send(Message::Encoded(d, mu, v, c));
+                        });
+                        let _ = tx.send(Message::Done(delta, solved, solver));
+                    });
+                    next += 1;
+                }
+                if running.is_empty() {
+                    // Nothing can run: a failure or limit at `next` is the answer.
+                    break Err(failed
+                        .take()
+                        .map_or_else(|| Error::Limit("Delta overflowed".into()), |f| f.1));
+                }
+                let Ok(message) = rx.recv() else {
+                    break Err(Error::Limit("search workers vanished".into()));
+                };
+                let (delta, solved, solver) = match message {
+                    Message::Encoded(delta, mu, variables, clauses) => {
+                        progress(Event::Solving { delta, mu, variables, clauses });
+                        continue;
+                    }
+                    Message::Done(delta, solved, solver) => (delta, solved, solver),
+                };
+                idle.push(solver);
+                running.retain(|(d, _)| *d != delta);
+                match solved {
+                    Err(Error::Solver(SolverError::Cancelled { .. })) => {}
+                    Err(e @ (Error::Interrupted(_) | Error::Solver(SolverError::Interrupted { .. }))) => {
+                        break Err(e);
+                    }
+                    Err(e) => {
+                        let moot = delta < lo || sat.as_ref().is_some_and(|s| delta > s.0);
+                        if !moot && failed.as_ref().map_or(true, |f| delta < f.0) {
+                            failed = Some((delta, e));
+                        }
+                    }
+                    Ok(solved) => {
+                        progress(Event::Finished(&solved.iteration));
+                        iterations.push(solved.iteration);
+                        match solved.paths {
+                            None => lo = lo.max(delta + 1),
+                            Some(paths) => {
+                                if sat.as_ref().map_or(true, |s| delta < s.0) {
+                                    sat = Some((delta, paths));
+                                }
+                            }
+                        }
+                    }
+                }
+                let cap = sat.as_ref().map_or(u32::MAX, |s| s.0);
+                for (d, cancel) in &running {
+                    if *d < lo || *d > cap {
+                        cancel.raise();
+                    }
+                }
+            };
+            // The scope joins the workers; stop them first.
+            for (_, cancel) in &running {
+                cancel.raise();
+            }
+            result
+        })
+    }
+
+    /// Returns an error if Delta may not start: `--max-delta`, a signal, or no time left.
+    fn may_start(&self, delta: u32) -> Result<()> {
+        if self.config.max_delta.is_some_and(|m| delta > m) {
             return Err(Error::Limit(format!("no plan up to --max-delta {}", delta - 1)));
         }
         if let Some(signal) = crate::interrupt::pending() {
             return Err(Error::Interrupted(signal));
         }
+        Ok(())
+    }
+
+    /// Builds and solves F(mu0 + delta, Delta'), telling `encoded` the formula's
+    /// (delta, mu, variables, clauses) before it is solved.
+    fn attempt(
+        &self,
+        delta: u32,
+        solver: &mut dyn Solve,
+        cancel: &Cancel,
+        encoded: &mut dyn FnMut(u32, u32, u32, usize),
+    ) -> Result<Solved> {
+        let (config, instance, dist) = (self.config, self.instance, &self.dist);
         let t0 = Instant::now();
-        let mu = mu0 + delta;
+        let mu = dist.mu0() + delta;
         let params = Params {
             model: config.model,
             algorithm: config.algorithm,
             mu,
             delta,
-            delta_prime: config.algorithm.delta_prime(delta, xi0, config.eps),
+            delta_prime: config.algorithm.delta_prime(delta, dist.xi0(), config.eps),
             amo: config.amo,
             one_position: config.one_position,
             cardinality: config.cardinality,
         };
-        let enc = encode::encode_at_most(instance, &dist, &params, config.max_clauses)?;
+        let enc = encode::encode_at_most(instance, dist, &params, config.max_clauses)?;
         let comments = if solver.reads_comments() {
-            header::comments("mapf-drive", &config.command, instance, &dist, &enc)
+            header::comments("mapf-drive", &config.command, instance, dist, &enc)
         } else {
             Vec::new()
         };
         let encode_seconds = t0.elapsed().as_secs_f64();
-        let remaining = config.timeout.map(|t| t.saturating_sub(started.elapsed()));
+        let remaining = config.timeout.map(|t| t.saturating_sub(self.started.elapsed()));
         if remaining.is_some_and(|r| r.is_zero()) {
             return Err(Error::Limit(format!("time limit reached before Delta = {delta}")));
         }
-        let limit = match (remaining, config.solver_timeout) {
+        let timeout = match (remaining, config.solver_timeout) {
             (Some(a), Some(b)) => Some(a.min(b)),
             (a, b) => a.or(b),
         };
-        progress(Event::Solving { delta, mu, encoding: &enc });
+        if cancel.is_raised() {
+            return Err(Error::Solver(SolverError::Cancelled { solver: solver.name() }));
+        }
+        encoded(delta, mu, enc.cnf.num_vars(), enc.cnf.num_clauses());
         let t1 = Instant::now();
-        let answer = solver.solve(&enc.cnf, &comments, &Limits { timeout: limit });
+        let answer = solver.solve(&enc.cnf, &comments, &Limits { timeout, cancel: cancel.clone() });
         let solve_seconds = t1.elapsed().as_secs_f64();
         let answer = answer.map_err(|e| limit_or_failure(e, delta))?;
         let iteration = Iteration {
@@ -175,35 +361,46 @@ pub fn run(
             certified: None,
             certificate: None,
         };
-        progress(Event::Finished(&iteration));
-        iterations.push(iteration);
-        if let Answer::Sat(model) = answer {
-            let paths = decode::paths(&VarMap::of(&enc), &instance.graph, &model).map_err(Error::Decode)?;
-            let (sum_of_costs, makespan) = costs(&paths);
-            let guarantee = match config.algorithm {
-                Algorithm::Optimal => Guarantee::Optimal,
-                Algorithm::Bounded => Guarantee::Factor(config.eps),
-                Algorithm::Unbounded => {
-                    Guarantee::AtMost(xi0 + instance.agents.len() as u64 * u64::from(delta))
-                }
-                Algorithm::Makespan => Guarantee::MakespanOptimal,
-            };
-            // For makespan the bound is on the makespan (docs/plan.md): every shorter horizon was UNSAT.
-            let lower_bound =
-                if config.algorithm == Algorithm::Makespan { u64::from(mu) } else { xi0 + u64::from(delta) };
-            return Ok(Outcome {
-                paths,
-                sum_of_costs,
-                makespan,
-                lower_bound,
-                guarantee,
-                xi0,
-                mu0,
-                iterations,
-            });
+        let paths = match answer {
+            Answer::Sat(model) => {
+                Some(decode::paths(&VarMap::of(&enc), &instance.graph, &model).map_err(Error::Decode)?)
+            }
+            Answer::Unsat => None,
+        };
+        Ok(Solved { iteration, paths })
+    }
+
+    /// Returns what the SAT iteration `delta` with `paths` proves, after the
+    /// `iterations` that led to it (put in Delta order, ending with it).
+    fn outcome(&self, delta: u32, paths: Vec<Vec<Vertex>>, mut iterations: Vec<Iteration>) -> Outcome {
+        let (config, xi0) = (self.config, self.dist.xi0());
+        // Formulas solved beyond the SAT one (under jobs > 1) prove nothing more.
+        iterations.retain(|it| it.delta <= u64::from(delta));
+        iterations.sort_by_key(|it| it.delta);
+        let (sum_of_costs, makespan) = costs(&paths);
+        let guarantee = match config.algorithm {
+            Algorithm::Optimal => Guarantee::Optimal,
+            Algorithm::Bounded => Guarantee::Factor(config.eps),
+            Algorithm::Unbounded => {
+                Guarantee::AtMost(xi0 + self.instance.agents.len() as u64 * u64::from(delta))
+            }
+            Algorithm::Makespan => Guarantee::MakespanOptimal,
+        };
+        let mu = self.dist.mu0() + delta;
+        // For makespan the bound is on the makespan (docs/plan.md): every shorter horizon was UNSAT.
+        let lower_bound =
+            if config.algorithm == Algorithm::Makespan { u64::from(mu) } else { xi0 + u64::from(delta) };
+        Outcome {
+            paths,
+            sum_of_costs,
+            makespan,
+            lower_bound,
+            guarantee,
+            xi0,
+            mu0: self.dist.mu0(),
+            iterations,
         }
     }
-    Err(Error::Limit("Delta overflowed".into()))
 }
 
 fn limit_or_failure(e: SolverError, delta: u32) -> Error {

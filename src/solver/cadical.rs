@@ -6,14 +6,14 @@
 //!
 //! A proof is binary DRAT (CaDiCaL's `binary` option), opened before the first clause
 //! and closed after `solve`. The time limit is a deadline that CaDiCaL's terminator
-//! checks (the clock is read every 64th call); reaching it is [`SolverError::Timeout`].
+//! checks, with signals and cancels ([`super::Stopper`]); reaching it is
+//! [`SolverError::Timeout`].
 //! The model is checked against the clauses like any other.
 
-use super::{check, Answer, Limits, Solve, SolverError};
+use super::{check, Answer, Limits, Solve, SolverError, Stopper};
 use crate::cnf::Cnf;
 use cadical_sys::{CaDiCal, Status, Terminator};
 use std::path::Path;
-use std::time::Instant;
 
 /// The name errors and plans show.
 const NAME: &str = super::EMBEDDED_CADICAL;
@@ -22,20 +22,12 @@ const NAME: &str = super::EMBEDDED_CADICAL;
 #[derive(Debug, Clone, Copy, Default)]
 pub struct EmbeddedCadical;
 
-/// A terminator that stops the search at a deadline.
-struct Deadline {
-    at: Instant,
-    calls: u32,
-    expired: bool,
-}
+/// A terminator that stops the search at the deadline, a signal or a cancel.
+struct Stop(Stopper);
 
-impl Terminator for Deadline {
+impl Terminator for Stop {
     fn terminated(&mut self) -> bool {
-        if !self.expired {
-            self.calls = self.calls.wrapping_add(1);
-            self.expired = self.calls % 64 == 0 && Instant::now() >= self.at;
-        }
-        self.expired
+        self.0.stop()
     }
 }
 
@@ -61,9 +53,7 @@ impl EmbeddedCadical {
                 return Err(io("opening the proof file", std::io::Error::other(path.to_owned())));
             }
         }
-        if let Some(at) = limits.timeout.and_then(|t| Instant::now().checked_add(t)) {
-            solver.connect_terminator(Deadline { at, calls: 0, expired: false });
-        }
+        solver.connect_terminator(Stop(Stopper::new(limits)));
         let max = i32::try_from(cnf.num_vars()).map_err(|_| SolverError::Garbage {
             solver: NAME.into(),
             place: "formula".into(),
@@ -90,10 +80,7 @@ impl EmbeddedCadical {
                 check::satisfies(cnf, &values).map_err(|e| SolverError::check(NAME, e))?;
                 Ok(Answer::Sat(values))
             }
-            Status::UNKNOWN => Err(match limits.timeout {
-                Some(limit) => SolverError::Timeout { solver: NAME.into(), limit },
-                None => SolverError::Unknown { solver: NAME.into(), said: "no answer".into() },
-            }),
+            Status::UNKNOWN => Err(limits.stopped(NAME.into())),
         }
     }
 }
@@ -119,5 +106,9 @@ impl Solve for EmbeddedCadical {
         proof: &Path,
     ) -> Result<Answer, SolverError> {
         self.run(cnf, limits, Some(proof))
+    }
+
+    fn fork(&self) -> Option<Box<dyn Solve + Send>> {
+        Some(Box::new(EmbeddedCadical))
     }
 }

@@ -3,16 +3,14 @@
 //! batsat and not the `cadical` crate, with measurements.
 //!
 //! The time limit is a deadline that batsat's `stop` callback checks at each decision
-//! and conflict (the clock is read every 64th call); reaching it is
+//! and conflict, with signals and cancels ([`Stopper`]); reaching it is
 //! [`SolverError::Timeout`]. Building the solver from the clauses is not interrupted.
 //! Header comments are ignored (nothing is written out). The model is checked against
 //! the clauses like any other.
 
-use super::{check, Answer, Limits, Solve, SolverError};
+use super::{check, Answer, Limits, Solve, SolverError, Stopper};
 use crate::cnf::Cnf;
 use batsat::{lbool, Callbacks, Lit, SolverInterface, SolverOpts};
-use std::cell::Cell;
-use std::time::Instant;
 
 /// The in-process solver (batsat).
 #[derive(Debug, Clone, Copy, Default)]
@@ -26,29 +24,12 @@ impl Embedded {
     }
 }
 
-/// batsat callbacks that stop the search at a deadline.
-struct Deadline {
-    at: Option<Instant>,
-    calls: Cell<u32>,
-    /// Once true, stays true: batsat asks again right after the search returns, and
-    /// restarts the search if the answer changed.
-    expired: Cell<bool>,
-}
+/// batsat callbacks that stop the search at the deadline, a signal or a cancel.
+struct Stop(Stopper);
 
-impl Callbacks for Deadline {
+impl Callbacks for Stop {
     fn stop(&self) -> bool {
-        if crate::interrupt::pending().is_some() {
-            self.expired.set(true);
-        }
-        let Some(at) = self.at else {
-            return self.expired.get();
-        };
-        if !self.expired.get() {
-            let calls = self.calls.get().wrapping_add(1);
-            self.calls.set(calls);
-            self.expired.set(calls % 64 == 0 && Instant::now() >= at);
-        }
-        self.expired.get()
+        self.0.stop()
     }
 }
 
@@ -62,15 +43,15 @@ impl Solve for Embedded {
     }
 
     fn solve(&mut self, cnf: &Cnf, _comments: &[String], limits: &Limits) -> Result<Answer, SolverError> {
-        let at = limits.timeout.and_then(|t| Instant::now().checked_add(t));
-        let mut solver = batsat::Solver::new(
-            SolverOpts::default(),
-            Deadline { at, calls: Cell::new(0), expired: Cell::new(false) },
-        );
+        let mut solver = batsat::Solver::new(SolverOpts::default(), Stop(Stopper::new(limits)));
         // vars[v - 1] is DIMACS variable v.
         let vars: Vec<batsat::Var> = (0..cnf.num_vars()).map(|_| solver.new_var_default()).collect();
         let mut clause: Vec<Lit> = Vec::new();
-        for lits in cnf.clauses() {
+        for (i, lits) in cnf.clauses().enumerate() {
+            // Loading a large formula takes a while: a cancel or signal need not wait.
+            if i % 4096 == 0 && limits.interrupted() {
+                return Err(limits.stopped(self.name()));
+            }
             clause.clear();
             for &l in lits {
                 let Some(&var) = vars.get((l.unsigned_abs() as usize).wrapping_sub(1)) else {
@@ -93,13 +74,7 @@ impl Solve for Embedded {
             return Ok(Answer::Unsat);
         }
         if result != lbool::TRUE {
-            if let Some(signal) = crate::interrupt::pending() {
-                return Err(SolverError::Interrupted { solver: self.name(), signal });
-            }
-            return Err(match limits.timeout {
-                Some(limit) => SolverError::Timeout { solver: self.name(), limit },
-                None => SolverError::Unknown { solver: self.name(), said: "no answer".into() },
-            });
+            return Err(limits.stopped(self.name()));
         }
         let mut values = vec![false; vars.len() + 1];
         for (value, &var) in values.iter_mut().skip(1).zip(&vars) {
@@ -107,5 +82,9 @@ impl Solve for Embedded {
         }
         check::satisfies(cnf, &values).map_err(|e| SolverError::check(&self.name(), e))?;
         Ok(Answer::Sat(values))
+    }
+
+    fn fork(&self) -> Option<Box<dyn Solve + Send>> {
+        Some(Box::new(Embedded))
     }
 }

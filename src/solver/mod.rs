@@ -31,10 +31,13 @@ pub use presets::{External, Output, Preset, PRESETS};
 pub use process::TERM_GRACE;
 
 use crate::cnf::Cnf;
+use std::cell::Cell;
 use std::fmt;
 use std::io;
 use std::path::Path;
-use std::time::Duration;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
 
 /// What a solver decided.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -51,6 +54,94 @@ pub enum Answer {
 pub struct Limits {
     /// Wall-clock time for the call, formula writing included; `None` is no limit.
     pub timeout: Option<Duration>,
+    /// Raised from another thread to abandon the call ([`SolverError::Cancelled`]).
+    pub cancel: Cancel,
+}
+
+impl Limits {
+    /// Returns limits of `timeout` that nothing cancels.
+    #[must_use]
+    pub fn timeout(timeout: Option<Duration>) -> Limits {
+        Limits { timeout, cancel: Cancel::default() }
+    }
+
+    /// Returns whether a call should stop now: SIGINT/SIGTERM arrived or the call was
+    /// cancelled (the deadline is the caller's to watch).
+    pub(crate) fn interrupted(&self) -> bool {
+        crate::interrupt::pending().is_some() || self.cancel.is_raised()
+    }
+
+    /// Returns why a call that `solver` stopped before its answer ended: a signal, a
+    /// cancel, the time limit, or (no limit at all) the solver's own giving up.
+    pub(crate) fn stopped(&self, solver: String) -> SolverError {
+        if let Some(signal) = crate::interrupt::pending() {
+            SolverError::Interrupted { solver, signal }
+        } else if self.cancel.is_raised() {
+            SolverError::Cancelled { solver }
+        } else if let Some(limit) = self.timeout {
+            SolverError::Timeout { solver, limit }
+        } else {
+            SolverError::Unknown { solver, said: "no answer".into() }
+        }
+    }
+}
+
+/// A flag that abandons solver calls from another thread: the search raises it when
+/// another Delta's answer makes a running one moot. Clones share the flag.
+#[derive(Debug, Clone, Default)]
+pub struct Cancel(Arc<AtomicBool>);
+
+impl Cancel {
+    /// Abandons every call that holds this flag (or a clone of it).
+    pub fn raise(&self) {
+        self.0.store(true, Ordering::Relaxed);
+    }
+
+    /// Returns whether the flag is raised.
+    #[must_use]
+    pub fn is_raised(&self) -> bool {
+        self.0.load(Ordering::Relaxed)
+    }
+}
+
+impl PartialEq for Cancel {
+    fn eq(&self, other: &Cancel) -> bool {
+        Arc::ptr_eq(&self.0, &other.0)
+    }
+}
+
+impl Eq for Cancel {}
+
+/// The stop test of the in-process solvers' callbacks, which they call at every
+/// decision and conflict: the deadline, a signal or a cancel. The clock and the flags
+/// are read every 64th call; once it says stop it keeps saying so (batsat asks again
+/// after the search returns, and would resume if the answer changed).
+pub(crate) struct Stopper {
+    limits: Limits,
+    at: Option<Instant>,
+    calls: Cell<u32>,
+    stopped: Cell<bool>,
+}
+
+impl Stopper {
+    /// Starts the clock of `limits`.
+    pub(crate) fn new(limits: &Limits) -> Stopper {
+        let at = limits.timeout.and_then(|t| Instant::now().checked_add(t));
+        Stopper { limits: limits.clone(), at, calls: Cell::new(0), stopped: Cell::new(false) }
+    }
+
+    /// Returns whether the solver should stop.
+    pub(crate) fn stop(&self) -> bool {
+        if !self.stopped.get() {
+            let calls = self.calls.get().wrapping_add(1);
+            self.calls.set(calls);
+            self.stopped.set(
+                calls % 64 == 0
+                    && (self.limits.interrupted() || self.at.is_some_and(|at| Instant::now() >= at)),
+            );
+        }
+        self.stopped.get()
+    }
 }
 
 /// A SAT solver.
@@ -94,6 +185,13 @@ pub trait Solve {
     ) -> Result<Answer, SolverError> {
         let _ = proof;
         self.solve(cnf, comments, limits)
+    }
+
+    /// Returns an independent solver of the same kind for another thread, so that the
+    /// search can solve several Deltas at once (`--jobs`); `None` (the default) keeps
+    /// the search to one call at a time, as the export and certify wrappers need.
+    fn fork(&self) -> Option<Box<dyn Solve + Send>> {
+        None
     }
 }
 
@@ -268,6 +366,13 @@ pub enum SolverError {
         solver: String,
         /// The signal.
         signal: i32,
+    },
+    /// Another thread cancelled the call ([`Cancel`]): the search no longer needs its
+    /// answer. The search never reports it.
+    #[error("solver `{solver}` cancelled: another Delta decided this one")]
+    Cancelled {
+        /// The solver.
+        solver: String,
     },
     /// The wall-clock limit was reached; the process group was killed.
     #[error("solver `{solver}` reached the time limit of {} s", .limit.as_secs_f64())]

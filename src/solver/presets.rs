@@ -268,10 +268,7 @@ impl External {
         let solver = self.name.clone();
         let stderr_tail = finished.stderr_tail;
         let Some(exit) = finished.exit else {
-            if let Some(signal) = crate::interrupt::pending() {
-                return Err(SolverError::Interrupted { solver, signal });
-            }
-            return Err(SolverError::Timeout { solver, limit: limits.timeout.unwrap_or_default() });
+            return Err(limits.stopped(solver));
         };
         let code = match exit {
             Exit::Code(code) if [10, 20, self.unknown_exit.unwrap_or(0)].contains(&code) => code,
@@ -344,6 +341,10 @@ impl Solve for External {
     ) -> Result<Answer, SolverError> {
         self.run(cnf, comments, limits, Some(proof))
     }
+
+    fn fork(&self) -> Option<Box<dyn Solve + Send>> {
+        Some(Box::new(self.clone()))
+    }
 }
 
 impl External {
@@ -400,6 +401,7 @@ impl External {
             args,
             stdin: (!self.via_file).then_some((cnf, comments)),
             timeout: limits.timeout,
+            cancel: &limits.cancel,
         })?;
         let result_text = match &result {
             Some(file) => Some(

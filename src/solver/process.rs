@@ -4,7 +4,8 @@
 //! kept as a tail, each on its own thread, and the formula (when it goes through a pipe)
 //! is written on a third, so a chatty or slow child cannot deadlock the call. With a
 //! time limit the call waits on the wall clock (wait-timeout), polling for SIGINT/SIGTERM
-//! ([`crate::interrupt`]); at the limit or on a signal the whole
+//! ([`crate::interrupt`]) and the job's cancel flag; at the limit, on a signal or a
+//! cancel the whole
 //! group gets SIGTERM, then SIGKILL after [`TERM_GRACE`]. Whichever way the call ends,
 //! the leader is reaped and the rest of its group killed before it returns (a guard
 //! does this on early returns too). On Linux the child also gets SIGTERM if the
@@ -14,7 +15,7 @@
 //! Not handled: a grandchild that leaves the group (`setsid`) and keeps the pipes open
 //! makes the readers wait for it.
 
-use super::{Exit, SolverError};
+use super::{Cancel, Exit, SolverError};
 use crate::cnf::Cnf;
 use crate::interrupt;
 use std::ffi::OsString;
@@ -49,6 +50,8 @@ pub(crate) struct Job<'a> {
     pub stdin: Option<(&'a Cnf, &'a [String])>,
     /// The wall-clock limit.
     pub timeout: Option<Duration>,
+    /// Kills the run when raised, like a signal does.
+    pub cancel: &'a Cancel,
 }
 
 /// How a run ended.
@@ -81,9 +84,10 @@ impl Group {
         }
     }
 
-    /// Waits for the leader, killing the group at `timeout` or when SIGINT/SIGTERM
-    /// arrives (see [`crate::interrupt`]); `None` if it was killed.
-    fn wait(&mut self, timeout: Option<Duration>) -> io::Result<Option<Exit>> {
+    /// Waits for the leader, killing the group at `timeout`, when SIGINT/SIGTERM
+    /// arrives (see [`crate::interrupt`]) or when `cancel` is raised; `None` if it was
+    /// killed.
+    fn wait(&mut self, timeout: Option<Duration>, cancel: &Cancel) -> io::Result<Option<Exit>> {
         let deadline = timeout.and_then(|t| Instant::now().checked_add(t));
         let status = loop {
             let slice = match deadline {
@@ -93,7 +97,10 @@ impl Group {
             if let Some(status) = self.child.wait_timeout(slice)? {
                 break Some(status);
             }
-            if interrupt::pending().is_some() || deadline.is_some_and(|at| Instant::now() >= at) {
+            if interrupt::pending().is_some()
+                || cancel.is_raised()
+                || deadline.is_some_and(|at| Instant::now() >= at)
+            {
                 self.signal(libc::SIGTERM);
                 if self.child.wait_timeout(TERM_GRACE)?.is_none() {
                     self.signal(libc::SIGKILL);
@@ -185,7 +192,7 @@ pub(crate) fn run(job: &Job<'_>) -> Result<Finished, SolverError> {
         // `group` is dropped at the end of this closure, before the scope joins the
         // threads, so an early return still kills the child and unblocks the readers.
         let mut group = group;
-        let exit = group.wait(job.timeout).map_err(io_error("waiting for the solver"))?;
+        let exit = group.wait(job.timeout, job.cancel).map_err(io_error("waiting for the solver"))?;
         let stdout = match out.join() {
             Ok(read) => read.map_err(io_error("reading the solver's stdout"))?,
             Err(_) => {
