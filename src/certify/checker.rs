@@ -12,7 +12,6 @@
 use crate::solver::process::{self, Job};
 use crate::solver::Exit;
 use std::ffi::OsString;
-use std::os::unix::fs::PermissionsExt;
 use std::path::Path;
 use std::time::Duration;
 
@@ -104,7 +103,7 @@ impl Checker {
             }
             _ => return Err(CheckError::Unknown(program)),
         };
-        if !on_path(&program) {
+        if !process::on_path(&program) {
             return Err(CheckError::NotFound { program, hint });
         }
         let label = match kind {
@@ -184,17 +183,6 @@ fn version(program: &str) -> Option<String> {
     let text = String::from_utf8_lossy(&out.stdout);
     let line = text.lines().next()?.trim();
     (!line.is_empty()).then(|| line.to_owned())
-}
-
-/// Returns whether `program` (a path, or a name looked up on PATH) is an executable file.
-fn on_path(program: &str) -> bool {
-    let executable =
-        |p: &Path| p.metadata().is_ok_and(|m| m.is_file() && m.permissions().mode() & 0o111 != 0);
-    if program.contains('/') {
-        return executable(Path::new(program));
-    }
-    std::env::var_os("PATH")
-        .is_some_and(|paths| std::env::split_paths(&paths).any(|d| executable(&d.join(program))))
 }
 
 #[cfg(test)]

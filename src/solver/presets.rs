@@ -16,7 +16,6 @@ use super::process::{self, Job};
 use super::{checked, Answer, Exit, Limits, Solve, SolverError};
 use crate::cnf::Cnf;
 use std::ffi::{OsStr, OsString};
-use std::os::unix::fs::PermissionsExt;
 use std::path::{Path, PathBuf};
 
 /// Where a solver puts its answer.
@@ -125,19 +124,8 @@ impl Preset {
     /// Returns whether the preset's program is on PATH.
     #[must_use]
     pub fn installed(&self) -> bool {
-        installed(self.name)
+        process::on_path(self.name)
     }
-}
-
-/// Returns whether `program` (a path, or a name looked up on PATH) is an executable file.
-fn installed(program: &str) -> bool {
-    let executable =
-        |p: &Path| p.metadata().is_ok_and(|m| m.is_file() && m.permissions().mode() & 0o111 != 0);
-    if program.contains('/') {
-        return executable(Path::new(program));
-    }
-    std::env::var_os("PATH")
-        .is_some_and(|paths| std::env::split_paths(&paths).any(|d| executable(&d.join(program))))
 }
 
 /// A solver run as a child process: a preset, or a command line.
@@ -213,7 +201,7 @@ impl External {
         let Some(program) = words.next() else {
             return Err(SolverError::EmptySpec);
         };
-        if !installed(&program) {
+        if !process::on_path(&program) {
             return Err(SolverError::NotFound { program });
         }
         let mut args: Vec<String> = words.collect();

@@ -234,6 +234,19 @@ fn tail(mut reader: impl Read) -> String {
     out
 }
 
+/// Returns whether `program` (a path, or a name looked up on PATH) is an executable file.
+pub(crate) fn on_path(program: &str) -> bool {
+    use std::os::unix::fs::PermissionsExt;
+    use std::path::Path;
+    let executable =
+        |p: &Path| p.metadata().is_ok_and(|m| m.is_file() && m.permissions().mode() & 0o111 != 0);
+    if program.contains('/') {
+        return executable(Path::new(program));
+    }
+    std::env::var_os("PATH")
+        .is_some_and(|paths| std::env::split_paths(&paths).any(|d| executable(&d.join(program))))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
