@@ -520,28 +520,20 @@ mod tests {
     #[test]
     fn off_graph_positions_wait_for_earlier_violations() {
         let inst = grid(&[((0, 0), (2, 0)), ((2, 0), (0, 0))]);
-        let file = crate::plan::read(
-            r#"{"agents":[{"path":[[0,0],[1,0],[1,1]]},{"path":[[2,0],[2,1],[1,1]]}]}"#,
-            "p.json",
-            &inst,
-            crate::plan::Format::Json,
-        )
-        .unwrap();
-        assert_eq!(
-            check_file(&inst, &file, Model::Standard).unwrap_err().to_string(),
-            "blocked cell: agent 0 is at (1,1) at t=2, a blocked cell"
-        );
-        let file = crate::plan::read(
-            r#"{"agents":[{"path":[[0,0],[1,0],[1,1]]},{"path":[[2,0],[1,0]]}]}"#,
-            "p.json",
-            &inst,
-            crate::plan::Format::Json,
-        )
-        .unwrap();
-        assert_eq!(
-            check_file(&inst, &file, Model::Standard).unwrap_err().to_string(),
-            "vertex conflict: agents 0 and 1 both at (1,0) at t=1"
-        );
+        let cases = [
+            (
+                r#"{"agents":[{"path":[[0,0],[1,0],[1,1]]},{"path":[[2,0],[2,1],[1,1]]}]}"#,
+                "blocked cell: agent 0 is at (1,1) at t=2, a blocked cell",
+            ),
+            (
+                r#"{"agents":[{"path":[[0,0],[1,0],[1,1]]},{"path":[[2,0],[1,0]]}]}"#,
+                "vertex conflict: agents 0 and 1 both at (1,0) at t=1",
+            ),
+        ];
+        for (text, want) in cases {
+            let file = crate::plan::read(text, "p.json", &inst, crate::plan::Format::Json).unwrap();
+            assert_eq!(check_file(&inst, &file, Model::Standard).unwrap_err().to_string(), want, "{text}");
+        }
     }
 
     #[test]
