@@ -4,7 +4,7 @@
 
 use crate::util::{bin, kissat, require_solver, run, strict_dimacs};
 use mapf_sat::export::{hash, write_xz, Manifest};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// random-32-32-10-random-1 with 20 agents: Delta 0 is UNSAT, Delta 1 SAT (README).
@@ -25,6 +25,28 @@ fn unxz(path: &Path) -> String {
     String::from_utf8(out.stdout).expect("utf-8")
 }
 
+/// A temp folder for one test's exports (`fam`) and plan (`plan.json`).
+struct Scratch {
+    _dir: tempfile::TempDir,
+    out: PathBuf,
+    plan: PathBuf,
+}
+
+impl Scratch {
+    fn new() -> Self {
+        let dir = tempfile::tempdir().unwrap();
+        let (out, plan) = (dir.path().join("fam"), dir.path().join("plan.json"));
+        Scratch { _dir: dir, out, plan }
+    }
+
+    /// Runs mapf-drive on the first `k` agents of `scen`, exporting into `out`, with
+    /// `extra` flags; returns (exit code, stderr).
+    fn export(&self, scen: &str, k: &str, extra: &[&str]) -> (i32, String) {
+        let (out, plan) = (self.out.to_str().unwrap(), self.plan.to_str().unwrap());
+        drive(&[&["--scen", scen, "--agents", k, "-o", plan, "--export", out], extra].concat())
+    }
+}
+
 fn files(dir: &Path) -> Vec<String> {
     let mut names: Vec<String> = std::fs::read_dir(dir)
         .unwrap()
@@ -36,24 +58,14 @@ fn files(dir: &Path) -> Vec<String> {
 
 #[test]
 fn writes_the_two_formulas_around_the_optimum() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("fam");
-    let plan = dir.path().join("plan.json");
-    let (code, err) = drive(&[
-        "--scen",
-        SCEN,
-        "--agents",
-        "20",
-        "--export",
-        out.to_str().unwrap(),
-        "-o",
-        plan.to_str().unwrap(),
-    ]);
+    let scratch = Scratch::new();
+    let out = &scratch.out;
+    let (code, err) = scratch.export(SCEN, "20", &[]);
     assert_eq!(code, 0, "{err}");
     assert!(err.contains("exported 2 formula(s)"), "{err}");
-    assert_eq!(files(&out), ["DESCRIPTION.md", "manifest.csv", "manifest.json", D0, D1]);
+    assert_eq!(files(out), ["DESCRIPTION.md", "manifest.csv", "manifest.json", D0, D1]);
 
-    let manifest = Manifest::read(&out).unwrap();
+    let manifest = Manifest::read(out).unwrap();
     let statuses: Vec<(&str, &str)> = manifest
         .entries
         .iter()
@@ -112,28 +124,23 @@ fn writes_the_two_formulas_around_the_optimum() {
 
 #[test]
 fn export_all_and_the_hardness_window() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("fam");
-    let o = out.to_str().unwrap();
-    let plan = dir.path().join("plan.json");
-    let base = ["--scen", SCEN, "--agents", "20", "-o", plan.to_str().unwrap(), "--export", o];
+    let scratch = Scratch::new();
 
     // No formula takes an hour: the window leaves everything out, and says so.
-    let (code, err) = drive(&[&base[..], &["--export-min-seconds", "3600"]].concat());
+    let (code, err) = scratch.export(SCEN, "20", &["--export-min-seconds", "3600"]);
     assert_eq!(code, 0, "{err}");
     assert!(err.contains("exported 0 formula(s)") && err.contains("outside the hardness window"), "{err}");
     assert!(err.contains(D0) && err.contains(D1), "{err}");
-    assert!(Manifest::read(&out).unwrap().entries.is_empty());
+    assert!(Manifest::read(&scratch.out).unwrap().entries.is_empty());
 
-    let (code, err) = drive(&[&base[..], &["--export-all", "--export-xz-level", "0"]].concat());
+    let (code, err) = scratch.export(SCEN, "20", &["--export-all", "--export-xz-level", "0"]);
     assert_eq!(code, 0, "{err}");
-    assert_eq!(Manifest::read(&out).unwrap().entries.len(), 2, "{err}");
+    assert_eq!(Manifest::read(&scratch.out).unwrap().entries.len(), 2, "{err}");
 
-    let (code, err) =
-        drive(&[&base[..], &["--export-min-seconds", "5", "--export-max-seconds", "1"]].concat());
+    let (code, err) = scratch.export(SCEN, "20", &["--export-min-seconds", "5", "--export-max-seconds", "1"]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("is above --export-max-seconds"), "{err}");
-    let (code, err) = drive(&[&base[..], &["--export-xz-level", "10"]].concat());
+    let (code, err) = scratch.export(SCEN, "20", &["--export-xz-level", "10"]);
     assert_eq!(code, 2, "{err}");
     let (code, err) = drive(&["--scen", SCEN, "--agents", "20", "--export-all"]);
     assert_eq!(code, 2, "--export-all needs --export: {err}");
@@ -141,16 +148,12 @@ fn export_all_and_the_hardness_window() {
 
 #[test]
 fn runs_merge_into_one_manifest() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("fam");
-    let o = out.to_str().unwrap();
-    let plan = dir.path().join("plan.json");
+    let scratch = Scratch::new();
     for (scen, k) in [(SCEN, "20"), ("fixtures/pillar-4-3.scen", "2"), (SCEN, "20")] {
-        let (code, err) =
-            drive(&["--scen", scen, "--agents", k, "-o", plan.to_str().unwrap(), "--export", o]);
+        let (code, err) = scratch.export(scen, k, &[]);
         assert_eq!(code, 0, "{err}");
     }
-    let manifest = Manifest::read(&out).unwrap();
+    let manifest = Manifest::read(&scratch.out).unwrap();
     let maps: std::collections::BTreeSet<&str> = manifest.entries.iter().map(|e| e.map.as_str()).collect();
     assert_eq!(maps.into_iter().collect::<Vec<_>>(), ["pillar-4-3", "random-32-32-10"]);
     // The repeated run replaced its entries instead of adding them twice.
@@ -158,7 +161,7 @@ fn runs_merge_into_one_manifest() {
     let mut names: Vec<&str> = manifest.entries.iter().map(|e| e.file.as_str()).collect();
     names.dedup();
     assert_eq!(names.len(), manifest.entries.len());
-    let description = std::fs::read_to_string(out.join("DESCRIPTION.md")).unwrap();
+    let description = std::fs::read_to_string(scratch.out.join("DESCRIPTION.md")).unwrap();
     assert!(description.contains("pillar-4-3, random-32-32-10"), "{description}");
 }
 
@@ -195,24 +198,10 @@ fn the_hash_ignores_comments_and_layout_but_not_clauses() {
 
 #[test]
 fn a_search_stopped_at_a_limit_still_exports_its_last_unsat_formula() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("fam");
-    let o = out.to_str().unwrap();
-    let plan = dir.path().join("plan.json");
-    let (code, err) = drive(&[
-        "--scen",
-        SCEN,
-        "--agents",
-        "20",
-        "--max-delta",
-        "0",
-        "--export",
-        o,
-        "-o",
-        plan.to_str().unwrap(),
-    ]);
+    let scratch = Scratch::new();
+    let (code, err) = scratch.export(SCEN, "20", &["--max-delta", "0"]);
     assert_eq!(code, 4, "{err}");
-    let manifest = Manifest::read(&out).unwrap();
+    let manifest = Manifest::read(&scratch.out).unwrap();
     assert_eq!(manifest.entries.len(), 1);
     assert_eq!(
         (manifest.entries[0].file.as_str(), manifest.entries[0].status),
