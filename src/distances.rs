@@ -7,7 +7,6 @@
 use crate::error::{Error, Result};
 use crate::graph::{Graph, Vertex};
 use crate::instance::Instance;
-use std::collections::VecDeque;
 
 /// The distance of a vertex that cannot be reached.
 pub const UNREACHABLE: u32 = u32::MAX;
@@ -16,15 +15,18 @@ pub const UNREACHABLE: u32 = u32::MAX;
 #[must_use]
 pub fn bfs(graph: &Graph, source: Vertex) -> Vec<u32> {
     let mut dist = vec![UNREACHABLE; graph.num_vertices()];
-    let mut queue = VecDeque::new();
+    // Each vertex enters the queue once, so a vector read from the front is the queue.
+    let mut queue = Vec::with_capacity(graph.num_vertices());
     dist[source as usize] = 0;
-    queue.push_back(source);
-    while let Some(v) = queue.pop_front() {
+    queue.push(source);
+    let mut head = 0;
+    while let Some(&v) = queue.get(head) {
+        head += 1;
         let d = dist[v as usize] + 1;
         for &u in graph.neighbors(v) {
-            if dist[u as usize] == UNREACHABLE {
-                dist[u as usize] = d;
-                queue.push_back(u);
+            if let Some(du) = dist.get_mut(u as usize).filter(|du| **du == UNREACHABLE) {
+                *du = d;
+                queue.push(u);
             }
         }
     }

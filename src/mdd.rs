@@ -29,24 +29,18 @@ impl Mdd {
         if from_start[goal as usize] > window {
             return Mdd { goal, window, layers: Vec::new() };
         }
-        // Vertices on some start-goal walk of length <= window, in id order.
-        let band: Vec<Vertex> = (0..from_start.len() as Vertex)
-            .filter(|&v| {
-                let (ds, dg) = (from_start[v as usize], to_goal[v as usize]);
-                ds != u32::MAX && dg != u32::MAX && u64::from(ds) + u64::from(dg) <= u64::from(window)
-            })
-            .collect();
-        let mut layers = Vec::with_capacity(mu as usize + 1);
-        for t in 0..=mu {
-            if t >= window {
-                layers.push(vec![goal]);
-            } else {
-                layers.push(
-                    band.iter()
-                        .copied()
-                        .filter(|&v| from_start[v as usize] <= t && t + to_goal[v as usize] <= window)
-                        .collect(),
-                );
+        let mut layers: Vec<Vec<Vertex>> =
+            (0..=mu).map(|t| if t >= window { vec![goal] } else { Vec::new() }).collect();
+        // Each vertex on a start-goal walk of length <= window joins the layers
+        // d(s, v) ..= window - d(v, g) below the window; going through the vertices in
+        // id order keeps every layer sorted, in time linear in the nodes.
+        for (v, (&ds, &dg)) in from_start.iter().zip(to_goal).enumerate() {
+            if ds == u32::MAX || dg == u32::MAX || u64::from(ds) + u64::from(dg) > u64::from(window) {
+                continue;
+            }
+            let end = (window - dg + 1).min(window);
+            for layer in layers.iter_mut().take(end as usize).skip(ds as usize) {
+                layer.push(v as Vertex);
             }
         }
         Mdd { goal, window, layers }

@@ -8,16 +8,18 @@
 //!
 //! Together with `vertex_conflict` this forbids following, swaps and rotations.
 
-use super::Nodes;
+use super::{Nodes, Shared};
 use crate::cnf::Cnf;
 
 pub(super) fn encode(nodes: &Nodes<'_>, cnf: &mut Cnf) {
+    let mut shared = Shared::new(nodes.graph.num_vertices());
     let (mut now, mut next) = (Vec::new(), Vec::new());
-    if nodes.mu > 0 {
-        nodes.layer_nodes(0, &mut now);
-    }
     for t in 0..nodes.mu {
-        nodes.layer_nodes(t + 1, &mut next);
+        // Only a vertex two agents hold at t or t + 1 can have a pair.
+        nodes.mark_shared(t..t + 2, &mut shared);
+        nodes.shared_nodes(t, &shared, &mut now);
+        nodes.shared_nodes(t + 1, &shared, &mut next);
+        nodes.unmark_shared(t..t + 2, &mut shared);
         let mut rest = next.as_slice();
         for here in now.chunk_by(|x, y| x.0 == y.0) {
             let v = here[0].0;
@@ -52,6 +54,5 @@ pub(super) fn encode(nodes: &Nodes<'_>, cnf: &mut Cnf) {
                 }
             }
         }
-        std::mem::swap(&mut now, &mut next);
     }
 }

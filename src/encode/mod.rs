@@ -178,16 +178,70 @@ impl Nodes<'_> {
         self.mdds[a].index(t, v).map(|j| self.var(a, t, j))
     }
 
-    /// Returns (vertex, agent, variable) of every node of layer `t`, sorted by vertex
-    /// then agent.
-    pub fn layer_nodes(&self, t: usize, out: &mut Vec<(Vertex, usize, i32)>) {
+    /// Marks in `shared` the vertices that the MDDs of two or more agents hold in
+    /// layers `ts` (one agent in both of two layers counts once).
+    pub fn mark_shared(&self, ts: std::ops::Range<usize>, shared: &mut Shared) {
+        for t in ts {
+            for (a, mdd) in self.mdds.iter().enumerate() {
+                let me = a as u32 + 1;
+                for &v in mdd.layer(t) {
+                    let owner = &mut shared.owner[v as usize];
+                    if *owner == 0 {
+                        *owner = me;
+                    } else if *owner != me {
+                        *owner = Shared::MANY;
+                    }
+                }
+            }
+        }
+    }
+
+    /// Undoes [`Nodes::mark_shared`] for the same layers.
+    pub fn unmark_shared(&self, ts: std::ops::Range<usize>, shared: &mut Shared) {
+        for t in ts {
+            for mdd in self.mdds {
+                for &v in mdd.layer(t) {
+                    shared.owner[v as usize] = 0;
+                }
+            }
+        }
+    }
+
+    /// Returns in `out` (vertex, agent, variable) of the nodes of layer `t` at vertices
+    /// marked in `shared`, sorted by vertex then agent.
+    pub fn shared_nodes(&self, t: usize, shared: &Shared, out: &mut Vec<(Vertex, usize, i32)>) {
         out.clear();
         for (a, mdd) in self.mdds.iter().enumerate() {
             for (j, &v) in mdd.layer(t).iter().enumerate() {
-                out.push((v, a, self.var(a, t, j)));
+                if shared.is_shared(v) {
+                    out.push((v, a, self.var(a, t, j)));
+                }
             }
         }
         out.sort_unstable();
+    }
+}
+
+/// The vertices several agents' MDDs hold in some layers: only there can agents clash,
+/// so the conflict families look at these nodes alone. A scratch array over the
+/// vertices, set and reset by walking the nodes, so finding them takes time linear in
+/// the nodes (sorting every node of a layer took a fifth of the encoding time).
+pub(crate) struct Shared {
+    /// 0: no agent; a + 1: agent a only; [`Shared::MANY`]: two or more.
+    owner: Vec<u32>,
+}
+
+impl Shared {
+    const MANY: u32 = u32::MAX;
+
+    /// Returns an empty scratch for a graph of `num_vertices`.
+    pub fn new(num_vertices: usize) -> Shared {
+        Shared { owner: vec![0; num_vertices] }
+    }
+
+    /// Returns whether `v` is marked shared.
+    pub fn is_shared(&self, v: Vertex) -> bool {
+        self.owner[v as usize] == Shared::MANY
     }
 }
 

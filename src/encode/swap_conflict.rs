@@ -9,7 +9,7 @@
 //! So the family is linear, not quadratic, in the number of agents sharing an edge.
 //! (An agent in both F and B cannot clash with itself in a plan: it is in one place at a time.)
 
-use super::Nodes;
+use super::{Nodes, Shared};
 use crate::cnf::Cnf;
 use crate::graph::Vertex;
 
@@ -17,19 +17,27 @@ use crate::graph::Vertex;
 type Move = (Vertex, Vertex, bool, usize, i32, i32);
 
 pub(super) fn encode(nodes: &Nodes<'_>, cnf: &mut Cnf) {
+    let mut shared = Shared::new(nodes.graph.num_vertices());
     let mut moves: Vec<Move> = Vec::new();
     for t in 0..nodes.mu {
         moves.clear();
+        // A swap over {u, v} needs other agents at u and at v in layers t and t + 1, so
+        // both ends are shared; edges with an unshared end add nothing.
+        nodes.mark_shared(t..t + 2, &mut shared);
         for (a, mdd) in nodes.mdds.iter().enumerate() {
             for (j, &u) in mdd.layer(t).iter().enumerate() {
+                if !shared.is_shared(u) {
+                    continue;
+                }
                 let from = nodes.var(a, t, j);
                 mdd.for_each_successor(nodes.graph, t, u, |k, v| {
-                    if v != u {
+                    if v != u && shared.is_shared(v) {
                         moves.push((u.min(v), u.max(v), u < v, a, from, nodes.var(a, t + 1, k)));
                     }
                 });
             }
         }
+        nodes.unmark_shared(t..t + 2, &mut shared);
         moves.sort_unstable();
         for edge in moves.chunk_by(|x, y| (x.0, x.1) == (y.0, y.1)) {
             let split = edge.partition_point(|m| !m.2);
