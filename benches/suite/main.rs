@@ -40,9 +40,9 @@ enum MatrixName {
     Default,
     /// The paper's sets: dense and large maps, --scens scens per map, every algorithm and solver.
     Full,
-    /// The encoding choices one at a time on the hard rows.
+    /// The encoding choices and solvers one at a time on the hard rows, and --jobs 1.
     Ablation,
-    /// The encoding flags on the top rung of each dense ladder, scens 2..=--scens + 1.
+    /// The encoding flags and --jobs 1 on the top rung of each dense ladder, scens 2..=--scens + 1.
     AblationWide,
     /// Only the rows the targets name.
     Targets,
@@ -65,8 +65,9 @@ struct Args {
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
     /// Keep only rows whose id (" SET SCEN K=K ALGORITHM SOLVER [FLAGS] ", e.g.
-    /// " targets random-32-32-10-random-1 K=50 optimal kissat ") contains STR; `A|B` keeps rows
-    /// containing A or B; repeat the flag to require several.
+    /// " targets random-32-32-10-random-1 K=50 optimal kissat jobs-1 "; FLAGS are those not
+    /// the default, `jobs-1` for --jobs 1) contains STR; `A|B` keeps rows containing A or B;
+    /// repeat the flag to require several.
     #[arg(long, value_name = "STR")]
     filter: Vec<String>,
     /// Scens per map in the full matrix (<map>-random-1 .. -N) and the ablation-wide one.

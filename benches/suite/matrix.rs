@@ -1,10 +1,10 @@
 //! The matrices: which configurations run on which instances.
 //!
 //! A [`Config`] is everything `mapf-drive` is told besides the instance (algorithm, eps,
-//! solver, encoding flags). A [`Ladder`] is one configuration on one scen file with an
-//! increasing list of agent counts K; the runner stops a ladder at its first unsolved
-//! rung and marks the rest skipped, as the paper's success-rate experiments do (more
-//! agents on the same map and scen are not easier). Matrices are plain functions of
+//! solver, encoding flags, `--jobs`). A [`Ladder`] is one configuration on one scen file
+//! with an increasing list of agent counts K; the runner stops a ladder at its first
+//! unsolved rung and marks the rest skipped, as the paper's success-rate experiments do
+//! (more agents on the same map and scen are not easier). Matrices are plain functions of
 //! the number of scens per map, so every row of a report can be traced to one line here.
 
 use std::fmt;
@@ -55,6 +55,9 @@ impl Algo {
     }
 }
 
+/// The `--jobs` of the default configuration (`mapf-drive`'s default on 2 cores).
+pub const DEFAULT_JOBS: u8 = 2;
+
 /// Everything a row passes to `mapf-drive` besides the instance.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct Config {
@@ -68,6 +71,8 @@ pub struct Config {
     pub amo: &'static str,
     /// `--one-position`.
     pub one_position: bool,
+    /// `--jobs`: how many Deltas `mapf-drive` solves at once (1: one at a time).
+    pub jobs: u8,
     /// `--model`.
     pub model: &'static str,
 }
@@ -81,8 +86,14 @@ impl Config {
             cardinality: "seqcounter",
             amo: "by-size",
             one_position: false,
+            jobs: DEFAULT_JOBS,
             model: "standard",
         }
+    }
+
+    /// Returns whether the encoding flags are the defaults (whatever the solver and `--jobs`).
+    pub fn default_flags(&self) -> bool {
+        Config { jobs: DEFAULT_JOBS, ..*self } == Config::new(self.algo, self.solver)
     }
 
     /// Returns the flags that differ from the defaults, as a short suffix (empty if none).
@@ -100,6 +111,9 @@ impl Config {
         if self.model != "standard" {
             m.push(self.model.to_owned());
         }
+        if self.jobs != DEFAULT_JOBS {
+            m.push(format!("jobs-{}", self.jobs));
+        }
         m.join(" ")
     }
 
@@ -113,6 +127,7 @@ impl Config {
         a.extend(["--cardinality".to_owned(), self.cardinality.to_owned()]);
         a.extend(["--amo".to_owned(), self.amo.to_owned()]);
         a.extend(["--model".to_owned(), self.model.to_owned()]);
+        a.extend(["--jobs".to_owned(), self.jobs.to_string()]);
         if self.one_position {
             a.push("--one-position".to_owned());
         }
@@ -121,7 +136,7 @@ impl Config {
 }
 
 impl fmt::Display for Config {
-    /// `optimal embedded`, `bounded 1.1 kissat totalizer`.
+    /// `optimal embedded`, `bounded 1.1 kissat totalizer`, `optimal embedded jobs-1`.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "{} {}", self.algo.label(), self.solver)?;
         let m = self.mods();
@@ -219,16 +234,15 @@ pub fn default_matrix() -> Vec<Ladder> {
 }
 
 /// The rows the targets are measured on: random-32-32-10-random-1 K = 20, 30, 50, 60
-/// optimal, and empty-8-8-random-1 K = 32 bounded 1.1, with every solver.
+/// optimal, and empty-8-8-random-1 K = 32 bounded 1.1, with every solver; the optimal
+/// ones also with `--jobs 1` (one at a time), the baseline of `--jobs`.
 pub fn target_ladders() -> Vec<Ladder> {
     let mut out = Vec::new();
     for solver in SOLVERS {
-        out.push(fixed(
-            Config::new(Algo::Optimal, solver),
-            "random-32-32-10",
-            vec![20, 30, 50, 60],
-            "targets",
-        ));
+        let optimal = Config::new(Algo::Optimal, solver);
+        for config in [optimal, Config { jobs: 1, ..optimal }] {
+            out.push(fixed(config, "random-32-32-10", vec![20, 30, 50, 60], "targets"));
+        }
         out.push(fixed(Config::new(Algo::Bounded("0.1"), solver), "empty-8-8", vec![32], "targets"));
     }
     out
@@ -249,8 +263,9 @@ pub fn full_matrix(scens: usize) -> Vec<Ladder> {
     out
 }
 
-/// The encoding choices, one at a time against the default and in the promising
-/// combinations, on the hard rows: random-32-32-10-random-1 K = 50, 60 optimal,
+/// The encoding choices and solvers, one at a time against the default and in the
+/// promising combinations, and the default with `--jobs 1` (one Delta at a time, the
+/// baseline of `--jobs`), on the hard rows: random-32-32-10-random-1 K = 50, 60 optimal,
 /// empty-8-8-random-1 K = 24 optimal and K = 24, 32 bounded 1.1, and the largest K of
 /// each other dense map that the default matrix solves optimally.
 pub fn ablation_matrix() -> Vec<Ladder> {
@@ -267,6 +282,7 @@ pub fn ablation_matrix() -> Vec<Ladder> {
             Config { solver: "kissat", cardinality: "totalizer", ..base(algo) },
             Config { solver: "kissat", cardinality: "totalizer", amo: "ladder", ..base(algo) },
             Config { solver: "cadical", ..base(algo) },
+            Config { jobs: 1, ..base(algo) },
         ]
     };
     let rows: [(Algo, &str, Vec<usize>); 8] = [
@@ -288,10 +304,11 @@ pub fn ablation_matrix() -> Vec<Ladder> {
     out
 }
 
-/// The encoding flags (not the solvers) on more instances than [`ablation_matrix`]: the
-/// top rung of each dense map's default ladder, optimal, on scens 2..=scens + 1. The
-/// solvers are deterministic, so repeating a row measures only the machine's noise;
-/// other instances say whether a flag's effect is more than one instance's luck.
+/// The encoding flags (not the solvers) and `--jobs 1` on more instances than
+/// [`ablation_matrix`]: the top rung of each dense map's default ladder, optimal, on
+/// scens 2..=scens + 1. The solvers are deterministic, so repeating a row measures only
+/// the machine's noise; other instances say whether a flag's effect is more than one
+/// instance's luck.
 pub fn ablation_wide_matrix(scens: usize) -> Vec<Ladder> {
     let base = Config::new(Algo::Optimal, "embedded");
     let variants = [
@@ -300,6 +317,7 @@ pub fn ablation_wide_matrix(scens: usize) -> Vec<Ladder> {
         Config { amo: "pairwise", ..base },
         Config { amo: "ladder", ..base },
         Config { cardinality: "totalizer", amo: "ladder", ..base },
+        Config { jobs: 1, ..base },
     ];
     let tops: [(&'static str, usize); 6] = [
         ("empty-8-8", 28),

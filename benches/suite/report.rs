@@ -5,7 +5,7 @@
 //! invalid one is an `INVALID` row), and across rows of one instance no proven lower
 //! bound may exceed any plan's cost, and all optimal rows must agree on the cost.
 
-use crate::matrix::{Algo, Config, EPS, SOLVERS};
+use crate::matrix::{Algo, Config, DEFAULT_JOBS, EPS, SOLVERS};
 use crate::run::{Outcome, Status};
 use crate::svg::{Chart, Scale, Series};
 use std::collections::{BTreeMap, BTreeSet};
@@ -31,7 +31,8 @@ pub struct Record {
 }
 
 impl Record {
-    /// Returns the row's id, which `--filter` matches: `empty-8-8-random-1 K=24 optimal embedded`.
+    /// Returns the row's id: `empty-8-8-random-1 K=24 optimal embedded`, `... embedded jobs-1`
+    /// (`--filter` matches it with the set in front).
     pub fn id(&self) -> String {
         format!("{} K={} {}", self.scen, self.k, self.config)
     }
@@ -58,7 +59,8 @@ fn csv_field(s: &str) -> String {
 }
 
 /// The CSV's header line.
-pub const CSV_HEADER: &str = "set,map,scen,k,algorithm,eps,model,solver,cardinality,amo,one_position,status,\
+pub const CSV_HEADER: &str =
+    "set,map,scen,k,algorithm,eps,model,solver,cardinality,amo,one_position,jobs,status,\
 solved,sum_of_costs,lower_bound,ratio,makespan,wall_seconds,encode_seconds,write_seconds,solve_seconds,\
 encode_share,variables,clauses,iterations,peak_mib,load1,runs,message";
 
@@ -88,6 +90,7 @@ pub fn csv(records: &[Record]) -> String {
             c.cardinality.to_owned(),
             c.amo.to_owned(),
             c.one_position.to_string(),
+            c.jobs.to_string(),
             o.status.word().to_owned(),
             r.solved().to_string(),
             opt(o.sum_of_costs),
@@ -140,11 +143,14 @@ fn intern(s: &str, known: &[&'static str]) -> &'static str {
 
 /// Reads the records of a `results.csv` back, for `--report`. Per-iteration times are
 /// not in the file: each record gets as many iterations as it had, the first holding
-/// the total encode and solve seconds and the last the formula's size.
+/// the total encode and solve seconds and the last the formula's size. A file without
+/// a `jobs` column is from before `--jobs`, when every row solved one Delta at a time:
+/// its rows get `--jobs 1`.
 pub fn from_csv(text: &str) -> Result<Vec<Record>, String> {
     let mut lines = text.lines();
     let header: Vec<String> = split_csv(lines.next().ok_or("empty file")?);
     let col = |name: &str| header.iter().position(|h| h == name).ok_or(format!("no column {name}"));
+    let jobs_col = col("jobs").ok();
     let names = [
         "set",
         "map",
@@ -180,6 +186,13 @@ pub fn from_csv(text: &str) -> Result<Vec<Record>, String> {
         let get = |i: usize| f.get(idx[i]).map_or("", String::as_str);
         let num = |i: usize| get(i).parse::<f64>().unwrap_or(0.0);
         let int = |i: usize| get(i).parse::<u64>().ok();
+        let jobs = match jobs_col {
+            Some(j) => {
+                let j = f.get(j).map_or("", String::as_str);
+                j.parse().map_err(|_| format!("line {}: bad jobs {j}", n + 2))?
+            }
+            None => 1,
+        };
         let algo = match get(4) {
             "optimal" => Algo::Optimal,
             "bounded" => Algo::Bounded(intern(get(5), &EPS)),
@@ -192,6 +205,7 @@ pub fn from_csv(text: &str) -> Result<Vec<Record>, String> {
             cardinality: intern(get(8), &["seqcounter", "totalizer"]),
             amo: intern(get(9), &["by-size", "pairwise", "ladder"]),
             one_position: get(10) == "true",
+            jobs,
             model: intern(get(6), &["standard", "pebble"]),
         };
         let message = get(25).to_owned();
@@ -251,7 +265,7 @@ pub fn thousands(n: u64) -> String {
 }
 
 /// The header of the rows table.
-pub const ROWS_HEADER: &str = "| instance | K | configuration | status | SoC | LB | SoC/LB | makespan | wall s | enc+write % | vars | clauses | iters | peak MiB |\n|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|";
+pub const ROWS_HEADER: &str = "| instance | K | configuration | status | SoC | LB | SoC/LB | makespan | wall s | enc+write % of work | vars | clauses | iters | peak MiB |\n|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|";
 
 /// Returns one line of the rows table.
 pub fn row_line(r: &Record) -> String {
@@ -302,7 +316,7 @@ pub fn configs_table(records: &[Record], timeout: f64) -> String {
         groups.entry((r.set, r.config.to_string())).or_default().push(r);
     }
     let mut s = String::from(
-        "| set | configuration | rows | solved | success | PAR2 s | median s (solved) | max enc+write % | max peak MiB |\n\
+        "| set | configuration | rows | solved | success | PAR2 s | median s (solved) | max enc+write % of work | max peak MiB |\n\
          |---|---|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     for ((set, label), rs) in &groups {
@@ -381,33 +395,42 @@ pub fn targets_table(records: &[Record]) -> String {
         "| figure | peer | peer figure | ours (solver) | ours | ratio | target ratio | met |\n\
          |---|---|---:|---|---:|---:|---:|---|\n",
     );
-    let default_mods = |c: &Config| c.mods().is_empty();
     for p in peers() {
         let rows: Vec<&Record> = records
             .iter()
-            .filter(|r| r.scen == p.scen && r.k == p.k && r.config.algo == p.algo && default_mods(&r.config))
+            .filter(|r| r.scen == p.scen && r.k == p.k && r.config.algo == p.algo && r.config.default_flags())
             .filter(|r| r.set != "ablation")
             .collect();
-        let mut seen = BTreeSet::new();
-        for solver in SOLVERS {
-            if p.kind == Kind::Clauses && !seen.is_empty() {
+        // The default --jobs first; other --jobs only for times (the formulas and the
+        // plan are the same).
+        let mut jobs: Vec<u8> = rows.iter().map(|r| r.config.jobs).collect();
+        jobs.sort_by_key(|&j| (j != DEFAULT_JOBS, j));
+        jobs.dedup();
+        if p.kind != Kind::Seconds {
+            jobs.truncate(1);
+        }
+        let mut seen = false;
+        for (solver, j) in SOLVERS.iter().flat_map(|s| jobs.iter().map(move |j| (*s, *j))) {
+            if p.kind == Kind::Clauses && seen {
                 break; // the formula does not depend on the solver
             }
-            let Some(r) = rows.iter().find(|r| r.config.solver == solver && r.solved()).copied() else {
-                if let Some(r) = rows.iter().find(|r| r.config.solver == solver) {
+            let mine = || rows.iter().filter(|r| r.config.solver == solver && r.config.jobs == j);
+            let Some(r) = mine().find(|r| r.solved()).copied() else {
+                if let Some(r) = mine().next() {
                     let _ = writeln!(
                         s,
-                        "| {} | {} | {} | {solver} | {} | | {} | no |",
+                        "| {} | {} | {} | {} | {} | | {} | no |",
                         p.what,
                         p.peer,
                         fig(&p.kind, p.figure),
+                        variant(&r.config),
                         r.out.status.word(),
                         p.goal.map_or(String::new(), |g| format!("<= {g:.2}"))
                     );
                 }
                 continue;
             };
-            seen.insert(solver);
+            seen = true;
             let ours = match p.kind {
                 Kind::Clauses => r.last().map_or(0.0, |i| i.clauses as f64),
                 Kind::Seconds => r.out.wall,
@@ -419,7 +442,7 @@ pub fn targets_table(records: &[Record]) -> String {
                     String::new(),
                     |g| if ratio <= g + 1e-9 { "yes".into() } else { "**no**".into() },
                 );
-            let who = if p.kind == Kind::Clauses { "(any)".to_owned() } else { solver.to_owned() };
+            let who = if p.kind == Kind::Clauses { "(any)".to_owned() } else { variant(&r.config) };
             let _ = writeln!(
                 s,
                 "| {} | {} | {} | {who} | {} | {ratio:.3} | {} | {met} |",
@@ -442,7 +465,7 @@ pub fn targets_table(records: &[Record]) -> String {
         if let Some((worst, r)) = rows.iter().max_by(|a, b| a.0.total_cmp(&b.0)) {
             let _ = writeln!(
                 s,
-                "| encoding + writing share of wall time, worst of {what} ({}, {:.2} s) | | | | {:.1}% | | <= 10% | {} |",
+                "| encoding + writing share of the work (encode + write + solver), worst of {what} ({}, {:.2} s) | | | | {:.1}% | | <= 10% | {} |",
                 r.id(),
                 r.out.wall,
                 100.0 * worst,
@@ -462,7 +485,7 @@ fn fig(kind: &Kind, v: f64) -> String {
 
 /// Returns the ablation tables (empty without ablation rows): per encoding choice and
 /// hard row, the wall time and its ratio to the default (embedded solver, default
-/// flags, same algorithm), then the clauses of the last formula.
+/// flags and `--jobs`, same algorithm), then the clauses of the last formula.
 pub fn ablation_table(records: &[Record]) -> String {
     let rows: Vec<&Record> = records.iter().filter(|r| r.set == "ablation").collect();
     if rows.is_empty() {
@@ -480,6 +503,9 @@ pub fn ablation_table(records: &[Record]) -> String {
             variants.push(v);
         }
     }
+    // The default: embedded, default flags and --jobs (1 in a CSV from before --jobs).
+    let jobs = default_jobs(rows.iter().map(|r| &r.config));
+    let default = variant(&Config { jobs, ..Config::new(Algo::Optimal, "embedded") });
     let find = |v: &str, c: &(String, usize, Algo)| {
         rows.iter()
             .find(|r| variant(&r.config) == v && r.scen == c.0 && r.k == c.1 && r.config.algo == c.2)
@@ -501,7 +527,7 @@ pub fn ablation_table(records: &[Record]) -> String {
             match find(v, c) {
                 Some(r) if r.solved() => {
                     total += r.out.wall;
-                    if let Some(b) = find("embedded", c).filter(|b| b.solved() && b.out.wall >= 1.0) {
+                    if let Some(b) = find(&default, c).filter(|b| b.solved() && b.out.wall >= 1.0) {
                         logs += (r.out.wall / b.out.wall).ln();
                         n += 1;
                     }
@@ -518,10 +544,10 @@ pub fn ablation_table(records: &[Record]) -> String {
         let _ = write!(time, "| {v} | {total:.1}{unsolved} | {geo} |");
         let _ = write!(size, "| {v} |");
         for c in &columns {
-            let base = find("embedded", c).filter(|b| b.solved()).map(|b| b.out.wall);
+            let base = find(&default, c).filter(|b| b.solved()).map(|b| b.out.wall);
             let cell = match find(v, c) {
                 Some(r) if r.solved() => match base {
-                    Some(b) if b > 0.0 && v != "embedded" => {
+                    Some(b) if b > 0.0 && *v != default => {
                         format!("{:.2} s ({:.2}x)", r.out.wall, r.out.wall / b)
                     }
                     _ => format!("{:.2} s", r.out.wall),
@@ -537,13 +563,23 @@ pub fn ablation_table(records: &[Record]) -> String {
         size.push('\n');
     }
     format!(
-        "Wall seconds of the whole search (ratio to the first line, the default: embedded solver, \
-         `--cardinality seqcounter --amo by-size`, no `--one-position`):\n\n{time}\n\
+        "Wall seconds of the whole search (ratio to the default, `{default}`: embedded solver, \
+         `--cardinality seqcounter --amo by-size`, no `--one-position`, `--jobs {jobs}`):\n\n{time}\n\
          Clauses of the last formula:\n\n{size}"
     )
 }
 
-/// Returns a configuration without its algorithm: `embedded`, `kissat totalizer`.
+/// Returns the `--jobs` of the default configuration among `configs`: [`DEFAULT_JOBS`],
+/// or 1 if no row has it (a CSV from before `--jobs`, when every row ran one at a time).
+fn default_jobs<'a>(mut configs: impl Iterator<Item = &'a Config>) -> u8 {
+    if configs.any(|c| c.jobs == DEFAULT_JOBS) {
+        DEFAULT_JOBS
+    } else {
+        1
+    }
+}
+
+/// Returns a configuration without its algorithm: `embedded`, `kissat totalizer`, `embedded jobs-1`.
 fn variant(c: &Config) -> String {
     let m = c.mods();
     if m.is_empty() {
@@ -634,7 +670,7 @@ pub fn cactus(records: &[Record], timeout: f64, set: &str) -> Chart {
 }
 
 /// Returns the success rate on `set` against the suboptimality bound, from unbounded
-/// and 1.1 down to 1.0, one line per solver.
+/// and 1.1 down to 1.0, one line per solver (default flags and `--jobs`).
 pub fn success(records: &[Record], set: &str) -> Chart {
     let mut algos = vec![Algo::Unbounded];
     algos.extend(EPS.iter().rev().map(|e| Algo::Bounded(e)));
@@ -648,11 +684,12 @@ pub fn success(records: &[Record], set: &str) -> Chart {
         })
         .collect();
     let groups = plotted(records, set);
+    let jobs = default_jobs(groups.keys());
     let mut series = Vec::new();
     for solver in SOLVERS {
         let mut points = Vec::new();
         for (i, algo) in algos.iter().enumerate() {
-            let config = Config::new(*algo, solver);
+            let config = Config { jobs, ..Config::new(*algo, solver) };
             if let Some(rs) = groups.get(&config) {
                 let ok = rs.iter().filter(|r| r.solved()).count();
                 points.push((i as f64, 100.0 * ok as f64 / rs.len() as f64));

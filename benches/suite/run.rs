@@ -140,9 +140,16 @@ impl Outcome {
         self.iters.iter().fold(0.0, |s, i| s + i.solve)
     }
 
-    /// Returns the share of the wall time spent encoding and writing, if anything ran.
+    /// Returns the share of the work spent building and writing formulas against solving
+    /// them, if anything ran: (encode + write) / (encode + write + solver), summed over the
+    /// iterations, where the solver's part is `solve - write` (`mapf-drive` times an
+    /// external solver's DIMACS writing inside its call). Not over the wall time: under
+    /// `--jobs` one Delta's encoding overlaps another's solving, so the iterations' times
+    /// add up to more than the wall time.
     pub fn encode_share(&self) -> Option<f64> {
-        (self.wall > 0.0 && !self.iters.is_empty()).then(|| (self.encode() + self.write) / self.wall)
+        let building = self.encode() + self.write;
+        let work = self.encode() + self.solve().max(self.write);
+        (work > 0.0 && !self.iters.is_empty()).then(|| building / work)
     }
 }
 
