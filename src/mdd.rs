@@ -114,17 +114,6 @@ impl Mdd {
     pub fn num_nodes(&self) -> usize {
         self.layers.iter().map(Vec::len).sum()
     }
-
-    /// Calls `f(j)` for the index `j` in layer `t + 1` of each successor of node
-    /// (`v`, `t`): waiting at `v` first, then the neighbours in id order.
-    pub fn for_each_successor(&self, graph: &Graph, t: usize, v: Vertex, mut f: impl FnMut(usize, Vertex)) {
-        let Some(next) = self.layers.get(t + 1) else { return };
-        for u in std::iter::once(v).chain(graph.neighbors(v).iter().copied()) {
-            if let Ok(j) = next.binary_search(&u) {
-                f(j, u);
-            }
-        }
-    }
 }
 
 #[cfg(test)]
@@ -142,9 +131,6 @@ mod tests {
         assert_eq!(mdd.layer(2), &[1, 2]);
         assert_eq!(mdd.layer(3), &[2]);
         assert_eq!(mdd.layer(4), &[2]);
-        let mut succ = Vec::new();
-        mdd.for_each_successor(&g, 1, 1, |j, u| succ.push((j, u)));
-        assert_eq!(succ, vec![(0, 1), (1, 2)]);
     }
 
     #[test]

@@ -17,8 +17,8 @@ pub(super) fn encode(nodes: &Nodes<'_>, cnf: &mut Cnf) {
     for t in 0..nodes.mu {
         // Only a vertex two agents hold at t or t + 1 can have a pair.
         nodes.mark_shared(t..t + 2, &mut shared);
-        nodes.shared_nodes(t, &shared, &mut now);
-        nodes.shared_nodes(t + 1, &shared, &mut next);
+        nodes.shared_nodes(t, &mut shared, &mut now);
+        nodes.shared_nodes(t + 1, &mut shared, &mut next);
         nodes.unmark_shared(t..t + 2, &mut shared);
         let mut rest = next.as_slice();
         for here in now.chunk_by(|x, y| x.0 == y.0) {

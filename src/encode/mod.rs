@@ -188,12 +188,14 @@ impl Nodes<'_> {
                     let owner = &mut shared.owner[v as usize];
                     if *owner == 0 {
                         *owner = me;
-                    } else if *owner != me {
+                    } else if *owner != me && *owner != Shared::MANY {
                         *owner = Shared::MANY;
+                        shared.many.push(v);
                     }
                 }
             }
         }
+        shared.many.sort_unstable();
     }
 
     /// Undoes [`Nodes::mark_shared`] for the same layers.
@@ -205,20 +207,38 @@ impl Nodes<'_> {
                 }
             }
         }
+        shared.many.clear();
     }
 
     /// Returns in `out` (vertex, agent, variable) of the nodes of layer `t` at vertices
-    /// marked in `shared`, sorted by vertex then agent.
-    pub fn shared_nodes(&self, t: usize, shared: &Shared, out: &mut Vec<(Vertex, usize, i32)>) {
-        out.clear();
-        for (a, mdd) in self.mdds.iter().enumerate() {
-            for (j, &v) in mdd.layer(t).iter().enumerate() {
-                if shared.is_shared(v) {
-                    out.push((v, a, self.var(a, t, j)));
-                }
+    /// marked in `shared`, sorted by vertex then agent (a counting sort over the shared
+    /// vertices: the agents come in order already).
+    pub fn shared_nodes(&self, t: usize, shared: &mut Shared, out: &mut Vec<(Vertex, usize, i32)>) {
+        let Shared { owner, slot, many } = shared;
+        let at = |v: Vertex| owner[v as usize] == Shared::MANY;
+        for &v in many.iter() {
+            slot[v as usize] = 0;
+        }
+        for mdd in self.mdds {
+            for &v in mdd.layer(t).iter().filter(|&&v| at(v)) {
+                slot[v as usize] += 1;
             }
         }
-        out.sort_unstable();
+        let mut total = 0;
+        for &v in many.iter() {
+            let count = slot[v as usize];
+            slot[v as usize] = total;
+            total += count;
+        }
+        out.clear();
+        out.resize(total as usize, (0, 0, 0));
+        for (a, mdd) in self.mdds.iter().enumerate() {
+            for (j, &v) in mdd.layer(t).iter().enumerate().filter(|&(_, &v)| at(v)) {
+                let k = &mut slot[v as usize];
+                out[*k as usize] = (v, a, self.var(a, t, j));
+                *k += 1;
+            }
+        }
     }
 }
 
@@ -229,6 +249,10 @@ impl Nodes<'_> {
 pub(crate) struct Shared {
     /// 0: no agent; a + 1: agent a only; [`Shared::MANY`]: two or more.
     owner: Vec<u32>,
+    /// Where [`Nodes::shared_nodes`] puts a vertex's next node.
+    slot: Vec<u32>,
+    /// The shared vertices, sorted.
+    many: Vec<Vertex>,
 }
 
 impl Shared {
@@ -236,12 +260,7 @@ impl Shared {
 
     /// Returns an empty scratch for a graph of `num_vertices`.
     pub fn new(num_vertices: usize) -> Shared {
-        Shared { owner: vec![0; num_vertices] }
-    }
-
-    /// Returns whether `v` is marked shared.
-    pub fn is_shared(&self, v: Vertex) -> bool {
-        self.owner[v as usize] == Shared::MANY
+        Shared { owner: vec![0; num_vertices], slot: vec![0; num_vertices], many: Vec::new() }
     }
 }
 

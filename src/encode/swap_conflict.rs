@@ -13,57 +13,98 @@ use super::{Nodes, Shared};
 use crate::cnf::Cnf;
 use crate::graph::Vertex;
 
-/// A move of one agent along an edge: (low end, high end, upward?, agent, from var, to var).
-type Move = (Vertex, Vertex, bool, usize, i32, i32);
+/// A node at a shared vertex, as [`Nodes::shared_nodes`] lists them: (vertex, agent, variable).
+type Node = (Vertex, usize, i32);
+
+/// One agent's move along an edge: (agent, from variable, to variable).
+type Move = (usize, i32, i32);
 
 pub(super) fn encode(nodes: &Nodes<'_>, cnf: &mut Cnf) {
-    let mut shared = Shared::new(nodes.graph.num_vertices());
-    let mut moves: Vec<Move> = Vec::new();
+    let n = nodes.graph.num_vertices();
+    let mut shared = Shared::new(n);
+    let (mut now, mut next) = (Vec::new(), Vec::new());
+    // Each vertex's run of nodes in `now` and `next`, set for the vertices listed.
+    let (mut in_now, mut in_next) = (vec![(0, 0); n], vec![(0, 0); n]);
+    let (mut up, mut down) = (Vec::new(), Vec::new());
     for t in 0..nodes.mu {
-        moves.clear();
         // A swap over {u, v} needs other agents at u and at v in layers t and t + 1, so
         // both ends are shared; edges with an unshared end add nothing.
         nodes.mark_shared(t..t + 2, &mut shared);
-        for (a, mdd) in nodes.mdds.iter().enumerate() {
-            for (j, &u) in mdd.layer(t).iter().enumerate() {
-                if !shared.is_shared(u) {
+        nodes.shared_nodes(t, &mut shared, &mut now);
+        nodes.shared_nodes(t + 1, &mut shared, &mut next);
+        nodes.unmark_shared(t..t + 2, &mut shared);
+        runs(&now, &mut in_now, true);
+        runs(&next, &mut in_next, true);
+        // An MDD moves u -> v exactly when it has nodes (u, t) and (v, t + 1) of an edge,
+        // so the movers are the agents both runs share; edges come in (u, v) order.
+        for here in now.chunk_by(|x, y| x.0 == y.0) {
+            let u = here[0].0;
+            for &v in nodes.graph.neighbors(u).iter().filter(|&&v| v > u) {
+                let there = run(&now, &in_now, v);
+                if there.is_empty() {
                     continue;
                 }
-                let from = nodes.var(a, t, j);
-                mdd.for_each_successor(nodes.graph, t, u, |k, v| {
-                    if v != u && shared.is_shared(v) {
-                        moves.push((u.min(v), u.max(v), u < v, a, from, nodes.var(a, t + 1, k)));
-                    }
-                });
+                movers(here, run(&next, &in_next, v), &mut up);
+                movers(there, run(&next, &in_next, u), &mut down);
+                edge(&up, &down, cnf);
             }
         }
-        nodes.unmark_shared(t..t + 2, &mut shared);
-        moves.sort_unstable();
-        for edge in moves.chunk_by(|x, y| (x.0, x.1) == (y.0, y.1)) {
-            let split = edge.partition_point(|m| !m.2);
-            let (down, up) = edge.split_at(split);
-            if down.is_empty() || up.is_empty() {
-                continue;
+        runs(&now, &mut in_now, false);
+        runs(&next, &mut in_next, false);
+    }
+}
+
+/// Records (`set`) or forgets each vertex's run of `list` (sorted by vertex) in `at`.
+fn runs(list: &[Node], at: &mut [(u32, u32)], set: bool) {
+    let mut start = 0;
+    for run in list.chunk_by(|x, y| x.0 == y.0) {
+        let end = start + run.len();
+        at[run[0].0 as usize] = if set { (start as u32, end as u32) } else { (0, 0) };
+        start = end;
+    }
+}
+
+/// Returns `v`'s run of `list`, empty if it has none.
+fn run<'a>(list: &'a [Node], at: &[(u32, u32)], v: Vertex) -> &'a [Node] {
+    let (start, end) = at[v as usize];
+    &list[start as usize..end as usize]
+}
+
+/// Sets `out` to the moves of the agents with a node in both `from` and `to` (each
+/// sorted by agent), in agent order.
+fn movers(from: &[Node], to: &[Node], out: &mut Vec<Move>) {
+    out.clear();
+    let mut to = to.iter().peekable();
+    for f in from {
+        while to.next_if(|n| n.1 < f.1).is_some() {}
+        if let Some(n) = to.next_if(|n| n.1 == f.1) {
+            out.push((f.1, f.2, n.2));
+        }
+    }
+}
+
+/// Writes the clauses of one edge, `up` the moves from its low end, `down` from its high end.
+fn edge(up: &[Move], down: &[Move], cnf: &mut Cnf) {
+    if up.is_empty() || down.is_empty() {
+        return;
+    }
+    let pairs = up.len() * down.len() - up.iter().filter(|m| down.iter().any(|d| d.0 == m.0)).count();
+    if pairs == 0 {
+        return;
+    }
+    if pairs <= up.len() + down.len() {
+        for f in up {
+            for b in down.iter().filter(|b| b.0 != f.0) {
+                cnf.add(&[-f.1, -f.2, -b.1, -b.2]);
             }
-            let pairs = up.len() * down.len() - up.iter().filter(|m| down.iter().any(|d| d.3 == m.3)).count();
-            if pairs == 0 {
-                continue;
-            }
-            if pairs <= up.len() + down.len() {
-                for f in up {
-                    for b in down.iter().filter(|b| b.3 != f.3) {
-                        cnf.add(&[-f.4, -f.5, -b.4, -b.5]);
-                    }
-                }
-            } else {
-                let e = cnf.fresh();
-                for f in up {
-                    cnf.add(&[-f.4, -f.5, e]);
-                }
-                for b in down {
-                    cnf.add(&[-b.4, -b.5, -e]);
-                }
-            }
+        }
+    } else {
+        let e = cnf.fresh();
+        for f in up {
+            cnf.add(&[-f.1, -f.2, e]);
+        }
+        for b in down {
+            cnf.add(&[-b.1, -b.2, -e]);
         }
     }
 }

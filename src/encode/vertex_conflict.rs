@@ -13,7 +13,7 @@ pub(super) fn encode(nodes: &Nodes<'_>, amo: Amo, cnf: &mut Cnf) {
     let mut group = Vec::new();
     for t in 0..=nodes.mu {
         nodes.mark_shared(t..t + 1, &mut shared);
-        nodes.shared_nodes(t, &shared, &mut layer);
+        nodes.shared_nodes(t, &mut shared, &mut layer);
         nodes.unmark_shared(t..t + 1, &mut shared);
         for run in layer.chunk_by(|x, y| x.0 == y.0) {
             group.clear();
