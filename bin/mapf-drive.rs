@@ -58,7 +58,7 @@ struct Args {
     max_delta: Option<u32>,
     /// How many Deltas to solve at once, a thread (and solver process) each: the
     /// smallest undecided ones, so the answer is the same as one at a time [default: 2,
-    /// or 1 on a one-core machine]. --export and --certify solve one at a time.
+    /// or 1 on a one-core machine].
     #[arg(long, short = 'j', value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
     jobs: Option<u16>,
     #[command(flatten)]

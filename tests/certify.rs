@@ -47,16 +47,24 @@ fn validates(plan: &Value, agents: &str) {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
 }
 
-fn certified_with(solver: &str) {
+/// Certifies K = 50 (optimum at Delta 5) with `solver` and `--jobs jobs`: one at a time
+/// all five UNSAT iterations; two at a time the ones not decided by a larger UNSAT, the
+/// last one (Delta 4) always among them.
+fn certified_with(solver: &str, jobs: &str) {
     if !require_solver(solver) || !require_solver("rate") {
         return;
     }
-    let d = certify(solver, "50", &[]);
+    let d = certify(solver, "50", &["--jobs", jobs]);
     assert_eq!(d.code, 0, "{}", d.stderr);
     let plan = d.plan.unwrap();
     assert_eq!(plan["certified"], true);
     let unsat = unsat(&plan);
-    assert_eq!(unsat.len(), 5);
+    let deltas: Vec<u64> = unsat.iter().map(|it| it["delta"].as_u64().unwrap()).collect();
+    if jobs == "1" {
+        assert_eq!(deltas, [0, 1, 2, 3, 4]);
+    } else {
+        assert!(deltas.last() == Some(&4) && deltas.iter().all(|&d| d < 5), "{deltas:?}");
+    }
     for it in &unsat {
         assert_eq!(it["certified"], true, "{it}");
         assert_eq!(it["certificate"]["verdict"], "s VERIFIED", "{it}");
@@ -66,18 +74,21 @@ fn certified_with(solver: &str) {
     let sat = plan["iterations"].as_array().unwrap().last().unwrap();
     assert_eq!(sat["answer"], "SAT");
     assert!(sat.get("certified").is_none(), "a SAT iteration needs no refutation: {sat}");
-    assert!(d.stderr.contains("lower bound 1118 certified: 5 UNSAT iteration(s)"), "{}", d.stderr);
+    let line = format!("lower bound 1118 certified: {} UNSAT iteration(s)", unsat.len());
+    assert!(d.stderr.contains(&line), "{}", d.stderr);
     validates(&plan, "50");
 }
 
 #[test]
 fn certified_with_kissat() {
-    certified_with("kissat");
+    certified_with("kissat", "1");
+    certified_with("kissat", "2");
 }
 
 #[test]
 fn certified_with_cadical() {
-    certified_with("cadical");
+    certified_with("cadical", "1");
+    certified_with("cadical", "2");
 }
 
 /// A solver double that damages its proofs after a correct UNSAT answer.

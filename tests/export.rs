@@ -3,7 +3,7 @@
 //! files as the system's `xz` reads them.
 
 use crate::util::{bin, kissat, require_solver, run, strict_dimacs};
-use mapf_sat::export::{hash, write_xz, Manifest};
+use mapf_sat::export::{hash, write_xz, Entry, Manifest};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -120,6 +120,27 @@ fn writes_the_two_formulas_around_the_optimum() {
     for needle in ["2 formulas (1 SAT, 1 UNSAT)", "random-32-32-10", "MDD-SAT", "| solve time |", D1] {
         assert!(description.contains(needle), "{needle} not in\n{description}");
     }
+}
+
+#[test]
+fn two_jobs_export_the_formulas_of_one() {
+    // K = 50: optimum at Delta 5, so Deltas 4 and 5 bracket it; under --jobs 2 their
+    // answers come in any order, and speculative Deltas are solved beside them.
+    let manifests: Vec<Vec<(String, bool, String)>> = ["1", "2"]
+        .iter()
+        .map(|jobs| {
+            let scratch = Scratch::new();
+            let (code, err) = scratch.export(SCEN, "50", &["--jobs", jobs]);
+            assert_eq!(code, 0, "--jobs {jobs}: {err}");
+            let manifest = Manifest::read(&scratch.out).unwrap();
+            let sat = |e: &Entry| e.status == mapf_sat::plan::Answer::Sat;
+            manifest.entries.iter().map(|e| (e.file.clone(), sat(e), e.hash.clone())).collect()
+        })
+        .collect();
+    assert_eq!(manifests[0].len(), 2, "{:?}", manifests[0]);
+    assert!(manifests[0][0].0.ends_with(".d4.cnf.xz") && !manifests[0][0].1, "{:?}", manifests[0]);
+    assert!(manifests[0][1].0.ends_with(".d5.cnf.xz") && manifests[0][1].1, "{:?}", manifests[0]);
+    assert_eq!(manifests[0], manifests[1]);
 }
 
 #[test]

@@ -14,6 +14,9 @@
 //! record with `certified: false` and the reason. SAT answers need no certificate: the
 //! model is checked against every clause before it is believed.
 //!
+//! Under `mapf-drive --jobs` the certifier's forks certify side by side, each with its
+//! own proof and formula files, into one list of records.
+//!
 //! What "certified" covers: that each UNSAT formula, as written, is unsatisfiable. That
 //! it encodes "no plan within these bounds" rests on the encoder (tested against a
 //! brute-force reference), not on the checker.
@@ -27,6 +30,8 @@ use crate::header;
 use crate::plan::{self, Certificate, Iteration};
 use crate::solver::{Answer, Limits, Solve, SolverError};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 /// How to certify.
@@ -53,12 +58,26 @@ pub struct Record {
 }
 
 /// A [`Solve`] that forwards every call to `inner` and certifies its UNSAT answers
-/// (see the module documentation). With no [`Options`] it only forwards.
+/// (see the module documentation). With no [`Options`] it only forwards. It forks
+/// ([`Solve::fork`]) when `inner` does: the forks add their records to the same list.
 pub struct Certifier<'a> {
     inner: &'a mut dyn Solve,
-    options: Option<Options>,
-    dir: Option<tempfile::TempDir>,
-    records: Vec<Record>,
+    state: Option<Arc<State>>,
+}
+
+/// What a certifier and its forks share.
+struct State {
+    options: Options,
+    dir: tempfile::TempDir,
+    records: Mutex<Vec<Record>>,
+    /// Numbers the calls, so that concurrent calls use their own proof and formula files.
+    calls: AtomicU64,
+}
+
+/// A certifier's fork for another thread: its own solver, the certifier's state.
+struct Fork {
+    inner: Box<dyn Solve + Send>,
+    state: Arc<State>,
 }
 
 impl<'a> Certifier<'a> {
@@ -67,18 +86,19 @@ impl<'a> Certifier<'a> {
     /// # Errors
     /// An I/O error creating its temp directory.
     pub fn new(inner: &'a mut dyn Solve, options: Option<Options>) -> std::io::Result<Certifier<'a>> {
-        let dir = match &options {
-            Some(o) => {
+        let state = match options {
+            Some(options) => {
                 let mut b = tempfile::Builder::new();
                 b.prefix("mapf-sat-proof-");
-                Some(match &o.temp_dir {
+                let dir = match &options.temp_dir {
                     Some(d) => b.tempdir_in(d)?,
                     None => b.tempdir()?,
-                })
+                };
+                Some(Arc::new(State { options, dir, records: Mutex::default(), calls: AtomicU64::new(0) }))
             }
             None => None,
         };
-        Ok(Certifier { inner, options, dir, records: Vec::new() })
+        Ok(Certifier { inner, state })
     }
 
     /// Returns whether the solver behind it writes proofs (if not, every UNSAT answer
@@ -88,20 +108,42 @@ impl<'a> Certifier<'a> {
         self.inner.writes_proofs()
     }
 
-    /// Returns one record per UNSAT answer so far, in order.
-    #[must_use]
-    pub fn records(&self) -> &[Record] {
-        &self.records
-    }
-
-    /// Returns the records, ending the certifier.
+    /// Returns one record per UNSAT answer, in the order the answers came, ending the
+    /// certifier (and so its forks' share in the records: call it after the search).
     #[must_use]
     pub fn into_records(self) -> Vec<Record> {
-        self.records
+        self.state.map(|s| std::mem::take(&mut *s.lock())).unwrap_or_default()
+    }
+}
+
+impl State {
+    /// Returns the records, whatever a panicking holder of the lock left.
+    fn lock(&self) -> std::sync::MutexGuard<'_, Vec<Record>> {
+        self.records.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
     }
 
-    /// Returns the certificate of an UNSAT answer whose proof should be at `proof`.
-    fn certify(&self, options: &Options, dir: &Path, cnf: &Cnf, comments: &[String], proof: &Path) -> Record {
+    /// Solves with `inner`, asking for a proof, and certifies an UNSAT answer.
+    fn solve(
+        &self,
+        inner: &mut dyn Solve,
+        cnf: &Cnf,
+        comments: &[String],
+        limits: &Limits,
+    ) -> Result<Answer, SolverError> {
+        let call = self.calls.fetch_add(1, Ordering::Relaxed);
+        let proof = self.dir.path().join(format!("proof-{call}.drat"));
+        let answer = inner.solve_proving(cnf, comments, limits, &proof);
+        if let Ok(Answer::Unsat) = answer {
+            let record = self.certify(&*inner, call, cnf, comments, &proof);
+            self.lock().push(record);
+        }
+        let _ = std::fs::remove_file(&proof);
+        answer
+    }
+
+    /// Returns the certificate of an UNSAT answer of `inner` whose proof should be at `proof`.
+    fn certify(&self, inner: &dyn Solve, call: u64, cnf: &Cnf, comments: &[String], proof: &Path) -> Record {
+        let options = &self.options;
         let t0 = Instant::now();
         let delta = header::param(comments, "delta").and_then(|d| d.parse().ok()).unwrap_or_default();
         let proof_bytes = std::fs::metadata(proof).ok().map(|m| m.len());
@@ -115,16 +157,16 @@ impl<'a> Certifier<'a> {
                 verdict,
             },
         };
-        if !self.inner.writes_proofs() {
-            let why = format!("not checked: solver `{}` writes no DRAT proof", self.inner.name());
+        if !inner.writes_proofs() {
+            let why = format!("not checked: solver `{}` writes no DRAT proof", inner.name());
             return record(false, "none", why);
         }
         if proof_bytes.is_none() {
-            let why = format!("not checked: solver `{}` wrote no proof file", self.inner.name());
+            let why = format!("not checked: solver `{}` wrote no proof file", inner.name());
             return record(false, "none", why);
         }
         let label = options.checker.label();
-        let formula = dir.join("formula.cnf");
+        let formula = self.dir.path().join(format!("formula-{call}.cnf"));
         let written = std::fs::File::create(&formula).and_then(|f| {
             let mut out = std::io::BufWriter::with_capacity(1 << 16, f);
             cnf.write_dimacs(comments, &mut out)
@@ -142,30 +184,43 @@ impl<'a> Certifier<'a> {
     }
 }
 
+/// Returns a fork of a certifier in front of `inner` (a pass-through without `state`).
+fn fork(inner: &dyn Solve, state: Option<&Arc<State>>) -> Option<Box<dyn Solve + Send>> {
+    let inner = inner.fork()?;
+    Some(match state {
+        Some(state) => Box::new(Fork { inner, state: Arc::clone(state) }),
+        None => inner,
+    })
+}
+
 impl Solve for Certifier<'_> {
     fn name(&self) -> String {
         self.inner.name()
     }
 
     fn solve(&mut self, cnf: &Cnf, comments: &[String], limits: &Limits) -> Result<Answer, SolverError> {
-        let (Some(options), Some(dir)) = (&self.options, &self.dir) else {
-            return self.inner.solve(cnf, comments, limits);
-        };
-        let dir = dir.path().to_path_buf();
-        let proof = dir.join("proof.drat");
-        let _ = std::fs::remove_file(&proof);
-        let answer = self.inner.solve_proving(cnf, comments, limits, &proof);
-        if let Ok(Answer::Unsat) = answer {
-            let record = self.certify(options, &dir, cnf, comments, &proof);
-            self.records.push(record);
+        match &self.state {
+            Some(state) => state.solve(&mut *self.inner, cnf, comments, limits),
+            None => self.inner.solve(cnf, comments, limits),
         }
-        let _ = std::fs::remove_file(&proof);
-        answer
     }
 
-    /// Certifying keeps its records in order: only a pass-through forks.
     fn fork(&self) -> Option<Box<dyn Solve + Send>> {
-        self.options.is_none().then(|| self.inner.fork()).flatten()
+        fork(&*self.inner, self.state.as_ref())
+    }
+}
+
+impl Solve for Fork {
+    fn name(&self) -> String {
+        self.inner.name()
+    }
+
+    fn solve(&mut self, cnf: &Cnf, comments: &[String], limits: &Limits) -> Result<Answer, SolverError> {
+        self.state.solve(self.inner.as_mut(), cnf, comments, limits)
+    }
+
+    fn fork(&self) -> Option<Box<dyn Solve + Send>> {
+        fork(self.inner.as_ref(), Some(&self.state))
     }
 }
 

@@ -16,6 +16,11 @@
 //! ([`describe`]), so a list of instances is one `mapf-drive --export DIR` per instance
 //! (docs/export.md).
 //!
+//! Under `mapf-drive --jobs` the answers come in any order, from the exporter's forks
+//! too: it holds the UNSAT formula of the largest Delta and the SAT one of the smallest
+//! until [`Exporter::finish`]; with [`Options::all`] it exports every answered formula,
+//! a speculative one beyond the optimum included.
+//!
 //! What it does not do: it never changes a formula or an answer, and a formula whose
 //! status is unknown (the solver timed out) is not exported.
 
@@ -33,10 +38,11 @@ use crate::instance::{Instance, Origin};
 use crate::plan;
 use crate::search::Config;
 use crate::solver::{Answer, Limits, Solve, SolverError};
+use std::cmp::Ordering;
 use std::io::{self, BufWriter, Write};
 use std::os::unix::fs::PermissionsExt;
 use std::path::{Path, PathBuf};
-use std::sync::mpsc;
+use std::sync::{mpsc, Arc, Mutex};
 use std::thread;
 use std::time::Instant;
 
@@ -132,8 +138,10 @@ impl Family {
     }
 }
 
-/// A formula held back until the next answer shows whether it is the last UNSAT one.
+/// A formula held back until the search is over: whether it is the last UNSAT or the
+/// first SAT one is known only then (under `--jobs`, answers come in any order).
 struct Held {
+    delta: u64,
     cnf: Cnf,
     comments: Vec<String>,
     seconds: f64,
@@ -187,14 +195,36 @@ impl Writer {
 
 /// A [`Solve`] that forwards every call to `inner` and exports the formulas around
 /// the optimum (see the module documentation). With no [`Options`] it only forwards.
+/// It forks ([`Solve::fork`]) when `inner` does: the forks export into the same state.
 pub struct Exporter<'a> {
     inner: &'a mut dyn Solve,
-    options: Option<Options>,
+    state: Option<Arc<State>>,
+}
+
+/// What an exporter and its forks share.
+struct State {
+    options: Options,
     family: Family,
-    held: Option<Held>,
+    /// The solver's name, for the manifest.
+    solver: String,
+    pending: Mutex<Pending>,
+}
+
+/// What the answers so far left to do.
+struct Pending {
+    /// The UNSAT formula of the largest Delta (without `--export-all`).
+    last_unsat: Option<Held>,
+    /// The SAT formula of the smallest Delta (without `--export-all`).
+    first_sat: Option<Held>,
     writer: Option<Writer>,
     /// Formulas left out by the hardness window: (file, seconds).
     skipped: Vec<(String, f64)>,
+}
+
+/// An exporter's fork for another thread: its own solver, the exporter's state.
+struct Fork {
+    inner: Box<dyn Solve + Send>,
+    state: Arc<State>,
 }
 
 /// What [`Exporter::finish`] did.
@@ -253,21 +283,75 @@ impl<'a> Exporter<'a> {
             std::fs::create_dir_all(&options.dir)
                 .map_err(|e| Error::io(options.dir.display().to_string(), e))?;
         }
-        let writer = options.is_some().then(Writer::start);
-        Ok(Exporter { inner, options, family, held: None, writer, skipped: Vec::new() })
+        let solver = inner.name();
+        let state = options.map(|options| {
+            let pending = Pending {
+                last_unsat: None,
+                first_sat: None,
+                writer: Some(Writer::start()),
+                skipped: Vec::new(),
+            };
+            Arc::new(State { options, family, solver, pending: Mutex::new(pending) })
+        });
+        Ok(Exporter { inner, state })
     }
 
+    /// Waits for the formulas to be written, merges this run's entries into the
+    /// manifest, rewrites the description, and returns what was exported (`None` if
+    /// nothing was asked for); `certified(delta)` tells whether iteration Delta's
+    /// refutation was checked.
+    ///
+    /// The held formulas, the last UNSAT and the first SAT one, are written here, also
+    /// when the search stopped at a limit: their status is known.
+    ///
+    /// # Errors
+    /// The first error writing a formula (the manifest then keeps the entries written
+    /// before it), or [`Error::Io`] / [`Error::Input`] for the manifest.
+    pub fn finish(self, certified: impl Fn(u64) -> Option<bool>) -> Result<Option<Summary>> {
+        let Some(state) = self.state else { return Ok(None) };
+        let dir = state.options.dir.clone();
+        let mut pending = state.pending.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        let pending = &mut *pending;
+        if let Some(h) = pending.last_unsat.take() {
+            state.export(pending, h, plan::Answer::Unsat);
+        }
+        if let Some(h) = pending.first_sat.take() {
+            state.export(pending, h, plan::Answer::Sat);
+        }
+        let (mut entries, error) = match pending.writer.take() {
+            Some(w) => w.join(),
+            None => (Vec::new(), None),
+        };
+        for e in &mut entries {
+            if e.status == plan::Answer::Unsat {
+                e.certified = certified(e.delta);
+            }
+        }
+        let mut manifest = Manifest::read(&dir)?;
+        manifest.merge(entries.clone());
+        manifest.write(&dir)?;
+        let description = describe::render(&manifest);
+        write_atomic(&dir.join(describe::FILE), description.as_bytes())?;
+        if let Some(e) = error {
+            return Err(e);
+        }
+        let skipped = std::mem::take(&mut pending.skipped);
+        Ok(Some(Summary { written: entries, skipped, total: manifest.entries.len(), dir }))
+    }
+}
+
+impl State {
     /// Queues one formula with its known status for writing, or notes that the
     /// hardness window leaves it out.
-    fn export(&mut self, cnf: Cnf, comments: Vec<String>, status: plan::Answer, seconds: f64) {
-        let (Some(options), Some(writer)) = (&self.options, &self.writer) else { return };
+    fn export(&self, pending: &mut Pending, held: Held, status: plan::Answer) {
+        let Held { delta, cnf, comments, seconds } = held;
+        let (options, Some(writer)) = (&self.options, &pending.writer) else { return };
         let num = |name: &str| header::param(&comments, name).and_then(|v| v.parse::<u64>().ok());
-        let delta = num("delta").unwrap_or_default();
         let file = self.family.file_name(delta);
         let wanted = options.min_seconds.map_or(true, |lo| seconds >= lo)
             && options.max_seconds.map_or(true, |hi| seconds <= hi);
         if !wanted {
-            self.skipped.push((file, seconds));
+            pending.skipped.push((file, seconds));
             return;
         }
         let entry = Entry {
@@ -276,7 +360,7 @@ impl<'a> Exporter<'a> {
             variables: u64::from(cnf.num_vars()),
             clauses: cnf.num_clauses() as u64,
             solve_seconds: seconds,
-            solver: self.inner.name(),
+            solver: self.solver.clone(),
             hash: String::new(),
             bytes: 0,
             map: self.family.map.clone(),
@@ -295,60 +379,55 @@ impl<'a> Exporter<'a> {
         let _ = writer.jobs.send(Job { cnf, comments, path, level: options.xz_level, entry });
     }
 
-    /// Takes an answer: exports what it settles and holds what it may settle later.
-    fn answered(&mut self, cnf: &Cnf, comments: &[String], answer: &Answer, seconds: f64) {
-        let Some(options) = &self.options else { return };
-        match answer {
-            Answer::Unsat if options.all => {
-                self.export(cnf.clone(), comments.to_vec(), plan::Answer::Unsat, seconds);
-            }
-            Answer::Unsat => {
-                self.held = Some(Held { cnf: cnf.clone(), comments: comments.to_vec(), seconds });
-            }
-            Answer::Sat(_) => {
-                if let Some(h) = self.held.take() {
-                    self.export(h.cnf, h.comments, plan::Answer::Unsat, h.seconds);
-                }
-                self.export(cnf.clone(), comments.to_vec(), plan::Answer::Sat, seconds);
-            }
-        }
-    }
-
-    /// Waits for the formulas to be written, merges this run's entries into the
-    /// manifest, rewrites the description, and returns what was exported (`None` if
-    /// nothing was asked for); `certified(delta)` tells whether iteration Delta's
-    /// refutation was checked.
-    ///
-    /// A held UNSAT formula with no SAT after it (the search stopped at a limit) is
-    /// written too: its status is known.
-    ///
-    /// # Errors
-    /// The first error writing a formula (the manifest then keeps the entries written
-    /// before it), or [`Error::Io`] / [`Error::Input`] for the manifest.
-    pub fn finish(mut self, certified: impl Fn(u64) -> Option<bool>) -> Result<Option<Summary>> {
-        let Some(dir) = self.options.as_ref().map(|o| o.dir.clone()) else { return Ok(None) };
-        if let Some(h) = self.held.take() {
-            self.export(h.cnf, h.comments, plan::Answer::Unsat, h.seconds);
-        }
-        let (mut entries, error) = match self.writer.take() {
-            Some(w) => w.join(),
-            None => (Vec::new(), None),
+    /// Takes an answer: exports it (`--export-all`) or holds it if it may be the last
+    /// UNSAT or the first SAT formula.
+    fn answered(&self, cnf: &Cnf, comments: &[String], answer: &Answer, seconds: f64) {
+        let delta = header::param(comments, "delta").and_then(|v| v.parse::<u64>().ok()).unwrap_or_default();
+        let mut pending = self.pending.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        let pending = &mut *pending;
+        let (status, slot, better) = match answer {
+            Answer::Unsat => (plan::Answer::Unsat, &mut pending.last_unsat, Ordering::Greater),
+            Answer::Sat(_) => (plan::Answer::Sat, &mut pending.first_sat, Ordering::Less),
         };
-        for e in &mut entries {
-            if e.status == plan::Answer::Unsat {
-                e.certified = certified(e.delta);
-            }
+        if !self.options.all && slot.as_ref().is_some_and(|h| delta.cmp(&h.delta) != better) {
+            return;
         }
-        let mut manifest = Manifest::read(&dir)?;
-        manifest.merge(entries.clone());
-        manifest.write(&dir)?;
-        let description = describe::render(&manifest);
-        write_atomic(&dir.join(describe::FILE), description.as_bytes())?;
-        if let Some(e) = error {
-            return Err(e);
+        let held = Held { delta, cnf: cnf.clone(), comments: comments.to_vec(), seconds };
+        if self.options.all {
+            self.export(pending, held, status);
+        } else {
+            *slot = Some(held);
         }
-        Ok(Some(Summary { written: entries, skipped: self.skipped, total: manifest.entries.len(), dir }))
     }
+}
+
+/// Solves with `inner` and hands the answer to `state`, if any.
+fn solve(
+    inner: &mut dyn Solve,
+    state: Option<&State>,
+    cnf: &Cnf,
+    comments: &[String],
+    limits: &Limits,
+    proof: Option<&Path>,
+) -> Result<Answer, SolverError> {
+    let t0 = Instant::now();
+    let answer = match proof {
+        Some(proof) => inner.solve_proving(cnf, comments, limits, proof)?,
+        None => inner.solve(cnf, comments, limits)?,
+    };
+    if let Some(state) = state {
+        state.answered(cnf, comments, &answer, t0.elapsed().as_secs_f64());
+    }
+    Ok(answer)
+}
+
+/// Returns a fork of an exporter in front of `inner` (a pass-through without `state`).
+fn fork(inner: &dyn Solve, state: Option<&Arc<State>>) -> Option<Box<dyn Solve + Send>> {
+    let inner = inner.fork()?;
+    Some(match state {
+        Some(state) => Box::new(Fork { inner, state: Arc::clone(state) }),
+        None => inner,
+    })
 }
 
 impl Solve for Exporter<'_> {
@@ -357,10 +436,7 @@ impl Solve for Exporter<'_> {
     }
 
     fn solve(&mut self, cnf: &Cnf, comments: &[String], limits: &Limits) -> Result<Answer, SolverError> {
-        let t0 = Instant::now();
-        let answer = self.inner.solve(cnf, comments, limits)?;
-        self.answered(cnf, comments, &answer, t0.elapsed().as_secs_f64());
-        Ok(answer)
+        solve(&mut *self.inner, self.state.as_deref(), cnf, comments, limits, None)
     }
 
     fn writes_proofs(&self) -> bool {
@@ -374,14 +450,39 @@ impl Solve for Exporter<'_> {
         limits: &Limits,
         proof: &Path,
     ) -> Result<Answer, SolverError> {
-        let t0 = Instant::now();
-        let answer = self.inner.solve_proving(cnf, comments, limits, proof)?;
-        self.answered(cnf, comments, &answer, t0.elapsed().as_secs_f64());
-        Ok(answer)
+        solve(&mut *self.inner, self.state.as_deref(), cnf, comments, limits, Some(proof))
     }
-    /// Exporting holds the last UNSAT formula until the first SAT: only a pass-through forks.
+
     fn fork(&self) -> Option<Box<dyn Solve + Send>> {
-        self.options.is_none().then(|| self.inner.fork()).flatten()
+        fork(&*self.inner, self.state.as_ref())
+    }
+}
+
+impl Solve for Fork {
+    fn name(&self) -> String {
+        self.inner.name()
+    }
+
+    fn solve(&mut self, cnf: &Cnf, comments: &[String], limits: &Limits) -> Result<Answer, SolverError> {
+        solve(self.inner.as_mut(), Some(&self.state), cnf, comments, limits, None)
+    }
+
+    fn writes_proofs(&self) -> bool {
+        self.inner.writes_proofs()
+    }
+
+    fn solve_proving(
+        &mut self,
+        cnf: &Cnf,
+        comments: &[String],
+        limits: &Limits,
+        proof: &Path,
+    ) -> Result<Answer, SolverError> {
+        solve(self.inner.as_mut(), Some(&self.state), cnf, comments, limits, Some(proof))
+    }
+
+    fn fork(&self) -> Option<Box<dyn Solve + Send>> {
+        fork(self.inner.as_ref(), Some(&self.state))
     }
 }
 
