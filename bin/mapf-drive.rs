@@ -10,7 +10,7 @@ use mapf_sat::error::{exit, Result};
 use mapf_sat::export::{Exporter, Family};
 use mapf_sat::plan::{Claims, Meta, Plan};
 use mapf_sat::search::{self, progress, Config, Event, Guarantee};
-use mapf_sat::solver;
+use mapf_sat::solver::{self, Solve};
 use std::process::ExitCode;
 use std::time::Duration;
 
@@ -106,7 +106,7 @@ fn run(args: &Args) -> Result<u8> {
     // Export and certify sit between the loop and the solver; without their flags they only forward.
     let family = Family::new(&instance, &config);
     let mut exporter = Exporter::new(solver.as_mut(), args.export.options()?, family)?;
-    let mut certifier = Certifier::new(&mut exporter, args.certify.options()?)
+    let mut certifier = Certifier::new(&mut exporter as &mut dyn Solve, args.certify.options()?)
         .map_err(|e| mapf_sat::Error::io("proof temp directory", e))?;
     if args.certify.certify && !certifier.solver_writes_proofs() {
         eprintln!(

@@ -28,7 +28,7 @@ pub use checker::{CheckError, Checker, Verdict};
 use crate::cnf::Cnf;
 use crate::header;
 use crate::plan::{self, Certificate, Iteration};
-use crate::solver::{Answer, Limits, Solve, SolverError};
+use crate::solver::{fork_wrapped, Answer, Inner, Limits, Solve, SolverError};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
@@ -60,8 +60,8 @@ pub struct Record {
 /// A [`Solve`] that forwards every call to `inner` and certifies its UNSAT answers
 /// (see the module documentation). With no [`Options`] it only forwards. It forks
 /// ([`Solve::fork`]) when `inner` does: the forks add their records to the same list.
-pub struct Certifier<'a> {
-    inner: &'a mut dyn Solve,
+pub struct Certifier<I> {
+    inner: I,
     state: Option<Arc<State>>,
 }
 
@@ -74,18 +74,12 @@ struct State {
     calls: AtomicU64,
 }
 
-/// A certifier's fork for another thread: its own solver, the certifier's state.
-struct Fork {
-    inner: Box<dyn Solve + Send>,
-    state: Arc<State>,
-}
-
-impl<'a> Certifier<'a> {
+impl<I: Inner> Certifier<I> {
     /// Returns a certifier in front of `inner`; `None` certifies nothing.
     ///
     /// # Errors
     /// An I/O error creating its temp directory.
-    pub fn new(inner: &'a mut dyn Solve, options: Option<Options>) -> std::io::Result<Certifier<'a>> {
+    pub fn new(inner: I, options: Option<Options>) -> std::io::Result<Certifier<I>> {
         let state = match options {
             Some(options) => {
                 let mut b = tempfile::Builder::new();
@@ -105,7 +99,7 @@ impl<'a> Certifier<'a> {
     /// will be recorded as not certified).
     #[must_use]
     pub fn solver_writes_proofs(&self) -> bool {
-        self.inner.writes_proofs()
+        self.inner.solver().writes_proofs()
     }
 
     /// Returns one record per UNSAT answer, in the order the answers came, ending the
@@ -184,43 +178,23 @@ impl State {
     }
 }
 
-/// Returns a fork of a certifier in front of `inner` (a pass-through without `state`).
-fn fork(inner: &dyn Solve, state: Option<&Arc<State>>) -> Option<Box<dyn Solve + Send>> {
-    let inner = inner.fork()?;
-    Some(match state {
-        Some(state) => Box::new(Fork { inner, state: Arc::clone(state) }),
-        None => inner,
-    })
-}
-
-impl Solve for Certifier<'_> {
+impl<I: Inner> Solve for Certifier<I> {
     fn name(&self) -> String {
-        self.inner.name()
+        self.inner.solver().name()
     }
 
     fn solve(&mut self, cnf: &Cnf, comments: &[String], limits: &Limits) -> Result<Answer, SolverError> {
         match &self.state {
-            Some(state) => state.solve(&mut *self.inner, cnf, comments, limits),
-            None => self.inner.solve(cnf, comments, limits),
+            Some(state) => state.solve(self.inner.solver_mut(), cnf, comments, limits),
+            None => self.inner.solver_mut().solve(cnf, comments, limits),
         }
     }
 
     fn fork(&self) -> Option<Box<dyn Solve + Send>> {
-        fork(&*self.inner, self.state.as_ref())
-    }
-}
-
-impl Solve for Fork {
-    fn name(&self) -> String {
-        self.inner.name()
-    }
-
-    fn solve(&mut self, cnf: &Cnf, comments: &[String], limits: &Limits) -> Result<Answer, SolverError> {
-        self.state.solve(self.inner.as_mut(), cnf, comments, limits)
-    }
-
-    fn fork(&self) -> Option<Box<dyn Solve + Send>> {
-        fork(self.inner.as_ref(), Some(&self.state))
+        let wrap = self.state.as_ref().map(|state| {
+            |inner| Box::new(Certifier { inner, state: Some(Arc::clone(state)) }) as Box<dyn Solve + Send>
+        });
+        fork_wrapped(self.inner.solver(), wrap)
     }
 }
 

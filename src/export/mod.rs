@@ -37,7 +37,7 @@ use crate::header;
 use crate::instance::{Instance, Origin};
 use crate::plan;
 use crate::search::Config;
-use crate::solver::{Answer, Limits, Solve, SolverError};
+use crate::solver::{fork_wrapped, Answer, Inner, Limits, Solve, SolverError};
 use std::cmp::Ordering;
 use std::io::{self, BufWriter, Write};
 use std::os::unix::fs::PermissionsExt;
@@ -196,8 +196,8 @@ impl Writer {
 /// A [`Solve`] that forwards every call to `inner` and exports the formulas around
 /// the optimum (see the module documentation). With no [`Options`] it only forwards.
 /// It forks ([`Solve::fork`]) when `inner` does: the forks export into the same state.
-pub struct Exporter<'a> {
-    inner: &'a mut dyn Solve,
+pub struct Exporter<I> {
+    inner: I,
     state: Option<Arc<State>>,
 }
 
@@ -219,12 +219,6 @@ struct Pending {
     writer: Option<Writer>,
     /// Formulas left out by the hardness window: (file, seconds).
     skipped: Vec<(String, f64)>,
-}
-
-/// An exporter's fork for another thread: its own solver, the exporter's state.
-struct Fork {
-    inner: Box<dyn Solve + Send>,
-    state: Arc<State>,
 }
 
 /// What [`Exporter::finish`] did.
@@ -258,14 +252,14 @@ impl Summary {
     }
 }
 
-impl<'a> Exporter<'a> {
+impl<I: Inner> Exporter<I> {
     /// Returns an exporter of `family`'s formulas in front of `inner`; `None` exports
     /// nothing.
     ///
     /// # Errors
     /// [`Error::Io`] if the directory cannot be created; [`Error::Usage`] for an xz
     /// level above 9 or an empty hardness window.
-    pub fn new(inner: &'a mut dyn Solve, options: Option<Options>, family: Family) -> Result<Exporter<'a>> {
+    pub fn new(inner: I, options: Option<Options>, family: Family) -> Result<Exporter<I>> {
         if let Some(options) = &options {
             if options.xz_level > 9 {
                 return Err(Error::Usage(format!(
@@ -283,7 +277,7 @@ impl<'a> Exporter<'a> {
             std::fs::create_dir_all(&options.dir)
                 .map_err(|e| Error::io(options.dir.display().to_string(), e))?;
         }
-        let solver = inner.name();
+        let solver = inner.solver().name();
         let state = options.map(|options| {
             let pending = Pending {
                 last_unsat: None,
@@ -401,46 +395,39 @@ impl State {
     }
 }
 
-/// Solves with `inner` and hands the answer to `state`, if any.
-fn solve(
-    inner: &mut dyn Solve,
-    state: Option<&State>,
-    cnf: &Cnf,
-    comments: &[String],
-    limits: &Limits,
-    proof: Option<&Path>,
-) -> Result<Answer, SolverError> {
-    let t0 = Instant::now();
-    let answer = match proof {
-        Some(proof) => inner.solve_proving(cnf, comments, limits, proof)?,
-        None => inner.solve(cnf, comments, limits)?,
-    };
-    if let Some(state) = state {
-        state.answered(cnf, comments, &answer, t0.elapsed().as_secs_f64());
+impl<I: Inner> Exporter<I> {
+    /// Solves with the inner solver (with a proof path if given) and takes the answer.
+    fn forward(
+        &mut self,
+        cnf: &Cnf,
+        comments: &[String],
+        limits: &Limits,
+        proof: Option<&Path>,
+    ) -> Result<Answer, SolverError> {
+        let t0 = Instant::now();
+        let inner = self.inner.solver_mut();
+        let answer = match proof {
+            Some(proof) => inner.solve_proving(cnf, comments, limits, proof)?,
+            None => inner.solve(cnf, comments, limits)?,
+        };
+        if let Some(state) = &self.state {
+            state.answered(cnf, comments, &answer, t0.elapsed().as_secs_f64());
+        }
+        Ok(answer)
     }
-    Ok(answer)
 }
 
-/// Returns a fork of an exporter in front of `inner` (a pass-through without `state`).
-fn fork(inner: &dyn Solve, state: Option<&Arc<State>>) -> Option<Box<dyn Solve + Send>> {
-    let inner = inner.fork()?;
-    Some(match state {
-        Some(state) => Box::new(Fork { inner, state: Arc::clone(state) }),
-        None => inner,
-    })
-}
-
-impl Solve for Exporter<'_> {
+impl<I: Inner> Solve for Exporter<I> {
     fn name(&self) -> String {
-        self.inner.name()
+        self.inner.solver().name()
     }
 
     fn solve(&mut self, cnf: &Cnf, comments: &[String], limits: &Limits) -> Result<Answer, SolverError> {
-        solve(&mut *self.inner, self.state.as_deref(), cnf, comments, limits, None)
+        self.forward(cnf, comments, limits, None)
     }
 
     fn writes_proofs(&self) -> bool {
-        self.inner.writes_proofs()
+        self.inner.solver().writes_proofs()
     }
 
     fn solve_proving(
@@ -450,39 +437,14 @@ impl Solve for Exporter<'_> {
         limits: &Limits,
         proof: &Path,
     ) -> Result<Answer, SolverError> {
-        solve(&mut *self.inner, self.state.as_deref(), cnf, comments, limits, Some(proof))
+        self.forward(cnf, comments, limits, Some(proof))
     }
 
     fn fork(&self) -> Option<Box<dyn Solve + Send>> {
-        fork(&*self.inner, self.state.as_ref())
-    }
-}
-
-impl Solve for Fork {
-    fn name(&self) -> String {
-        self.inner.name()
-    }
-
-    fn solve(&mut self, cnf: &Cnf, comments: &[String], limits: &Limits) -> Result<Answer, SolverError> {
-        solve(self.inner.as_mut(), Some(&self.state), cnf, comments, limits, None)
-    }
-
-    fn writes_proofs(&self) -> bool {
-        self.inner.writes_proofs()
-    }
-
-    fn solve_proving(
-        &mut self,
-        cnf: &Cnf,
-        comments: &[String],
-        limits: &Limits,
-        proof: &Path,
-    ) -> Result<Answer, SolverError> {
-        solve(self.inner.as_mut(), Some(&self.state), cnf, comments, limits, Some(proof))
-    }
-
-    fn fork(&self) -> Option<Box<dyn Solve + Send>> {
-        fork(self.inner.as_ref(), Some(&self.state))
+        let wrap = self.state.as_ref().map(|state| {
+            |inner| Box::new(Exporter { inner, state: Some(Arc::clone(state)) }) as Box<dyn Solve + Send>
+        });
+        fork_wrapped(self.inner.solver(), wrap)
     }
 }
 

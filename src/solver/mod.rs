@@ -195,6 +195,48 @@ pub trait Solve {
     }
 }
 
+/// The solver a wrapper (export, certify) forwards to: the caller's, borrowed, or a
+/// fork's, owned; so one wrapper type serves the search's main thread and its workers.
+pub trait Inner {
+    /// Returns the solver.
+    fn solver(&self) -> &dyn Solve;
+    /// Returns the solver, to call.
+    fn solver_mut(&mut self) -> &mut dyn Solve;
+}
+
+impl Inner for &mut (dyn Solve + '_) {
+    fn solver(&self) -> &dyn Solve {
+        &**self
+    }
+
+    fn solver_mut(&mut self) -> &mut dyn Solve {
+        &mut **self
+    }
+}
+
+impl Inner for Box<dyn Solve + Send> {
+    fn solver(&self) -> &dyn Solve {
+        self.as_ref()
+    }
+
+    fn solver_mut(&mut self) -> &mut dyn Solve {
+        self.as_mut()
+    }
+}
+
+/// Returns the fork of a wrapper around `inner` for another thread: `inner`'s fork,
+/// wrapped by `wrap` if the wrapper has state to share (else the bare fork).
+pub(crate) fn fork_wrapped<W>(inner: &dyn Solve, wrap: Option<W>) -> Option<Box<dyn Solve + Send>>
+where
+    W: FnOnce(Box<dyn Solve + Send>) -> Box<dyn Solve + Send>,
+{
+    let inner = inner.fork()?;
+    Some(match wrap {
+        Some(wrap) => wrap(inner),
+        None => inner,
+    })
+}
+
 /// The `--solver` value that names the default solver.
 pub const DEFAULT_SPEC: &str = "embedded";
 
