@@ -56,10 +56,10 @@ struct Args {
     /// Largest Delta to try before giving up.
     #[arg(long, value_name = "D")]
     max_delta: Option<u32>,
-    /// How many Deltas to solve at once, a thread (and solver process) each: the
-    /// smallest undecided ones, so the answer is the same as one at a time [default: 2,
-    /// or 1 on a one-core machine].
-    #[arg(long, short = 'j', value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    /// How many Deltas to solve at once (1 to 64), a thread, solver process and formula
+    /// in memory each: the smallest ones not answered yet, so the answers are those of
+    /// one at a time, sooner [default: 2, or 1 on a one-core machine].
+    #[arg(long, short = 'j', value_name = "N", value_parser = clap::value_parser!(u16).range(1..=64))]
     jobs: Option<u16>,
     #[command(flatten)]
     output: OutputArgs,
@@ -127,7 +127,9 @@ fn run(args: &Args) -> Result<u8> {
     });
     drop(ticker);
     let records = certifier.into_records();
-    let exported = exporter.finish(|delta| records.iter().find(|r| r.delta == delta).map(|r| r.certified));
+    let found = searched.as_ref().ok().and_then(|o| o.iterations.last()).map(|it| it.delta);
+    let exported =
+        exporter.finish(found, |delta| records.iter().find(|r| r.delta == delta).map(|r| r.certified));
     let mut outcome = searched?;
     let exported = exported?;
     let certified = args.certify.certify.then(|| certify::apply(&records, &mut outcome.iterations));

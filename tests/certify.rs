@@ -4,6 +4,7 @@
 
 use crate::util::{bin, require_solver, run};
 use mapf_sat::certify::{Checker, Verdict};
+use mapf_sat::Limits;
 use serde_json::Value;
 use std::path::Path;
 
@@ -47,9 +48,8 @@ fn validates(plan: &Value, agents: &str) {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
 }
 
-/// Certifies K = 50 (optimum at Delta 5) with `solver` and `--jobs jobs`: one at a time
-/// all five UNSAT iterations; two at a time the ones not decided by a larger UNSAT, the
-/// last one (Delta 4) always among them.
+/// Certifies K = 50 (optimum at Delta 5) with `solver` and `--jobs jobs`: all five UNSAT
+/// iterations, one at a time or side by side.
 fn certified_with(solver: &str, jobs: &str) {
     if !require_solver(solver) || !require_solver("rate") {
         return;
@@ -60,11 +60,7 @@ fn certified_with(solver: &str, jobs: &str) {
     assert_eq!(plan["certified"], true);
     let unsat = unsat(&plan);
     let deltas: Vec<u64> = unsat.iter().map(|it| it["delta"].as_u64().unwrap()).collect();
-    if jobs == "1" {
-        assert_eq!(deltas, [0, 1, 2, 3, 4]);
-    } else {
-        assert!(deltas.last() == Some(&4) && deltas.iter().all(|&d| d < 5), "{deltas:?}");
-    }
+    assert_eq!(deltas, [0, 1, 2, 3, 4], "--jobs {jobs}");
     for it in &unsat {
         assert_eq!(it["certified"], true, "{it}");
         assert_eq!(it["certificate"]["verdict"], "s VERIFIED", "{it}");
@@ -178,19 +174,19 @@ fn checker_verdicts_on_good_and_damaged_proofs() {
     let (cnf, proof) = unsat_with_proof(dir.path());
     let rate = Checker::new("rate").unwrap();
     assert!(rate.label().starts_with("rate "), "{}", rate.label());
-    assert_eq!(rate.check(&cnf, &proof, None).unwrap(), Verdict::Verified);
+    assert_eq!(rate.check(&cnf, &proof, &Limits::default()).unwrap(), Verdict::Verified);
 
     let bytes = std::fs::read(&proof).unwrap();
     let cut = dir.path().join("cut.drat");
     std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
     assert!(
-        matches!(rate.check(&cnf, &cut, None).unwrap(), Verdict::Rejected(why) if why.contains("NOT VERIFIED"))
+        matches!(rate.check(&cnf, &cut, &Limits::default()).unwrap(), Verdict::Rejected(why) if why.contains("NOT VERIFIED"))
     );
     let empty = dir.path().join("empty.drat");
     std::fs::write(&empty, b"").unwrap();
-    assert!(matches!(rate.check(&cnf, &empty, None).unwrap(), Verdict::Rejected(_)));
+    assert!(matches!(rate.check(&cnf, &empty, &Limits::default()).unwrap(), Verdict::Rejected(_)));
     // A proof that does not exist is no verdict at all.
-    assert!(rate.check(&cnf, &dir.path().join("none.drat"), None).is_err());
+    assert!(rate.check(&cnf, &dir.path().join("none.drat"), &Limits::default()).is_err());
 }
 
 #[test]

@@ -90,19 +90,66 @@ fn jobs_give_the_plan_of_one_at_a_time() {
         };
         let one = deltas(&plans[0]);
         let last = one.last().expect("an iteration").0;
+        assert_eq!(one.len() as u64, last + 1, "{args:?}: every Delta up to the SAT one: {one:?}");
+        assert!(one[..one.len() - 1].iter().all(|(_, a)| a == "UNSAT"), "{args:?}: {one:?}");
+        assert_eq!(one.last().map(|(_, a)| a.as_str()), Some("SAT"), "{args:?}: {one:?}");
         for (plan, jobs) in plans.iter().zip(1..) {
-            // The same plan, and iterations in Delta order: UNSATs (a subset of the
-            // sequential ones under jobs > 1), then the one SAT, at the same Delta.
+            // The same plan, bound and iterations (in Delta order) as one at a time.
             assert_eq!(plan["agents"], plans[0]["agents"], "{args:?} --jobs {jobs}");
             assert_eq!(plan["lower_bound"], plans[0]["lower_bound"], "{args:?} --jobs {jobs}");
-            let its = deltas(plan);
-            assert_eq!(its.last(), Some(&(last, "SAT".to_owned())), "{args:?} --jobs {jobs}: {its:?}");
-            let unsat = &its[..its.len() - 1];
-            assert!(unsat.iter().all(|(d, a)| a == "UNSAT" && *d < last), "{args:?} --jobs {jobs}: {its:?}");
-            assert!(unsat.windows(2).all(|w| w[0].0 < w[1].0), "{args:?} --jobs {jobs}: {its:?}");
+            assert_eq!(deltas(plan), one, "{args:?} --jobs {jobs}");
         }
-        assert_eq!(one.len() as u64, last + 1, "{args:?}: one at a time solves every Delta: {one:?}");
     }
+}
+
+/// A solver that forks and panics: the search must pass the panic on, not wait forever.
+struct Panics;
+
+impl mapf_sat::Solve for Panics {
+    fn name(&self) -> String {
+        "panics".into()
+    }
+
+    fn solve(
+        &mut self,
+        _: &mapf_sat::cnf::Cnf,
+        _: &[String],
+        _: &mapf_sat::Limits,
+    ) -> Result<mapf_sat::Answer, mapf_sat::SolverError> {
+        panic!("a solver bug");
+    }
+
+    fn fork(&self) -> Option<Box<dyn mapf_sat::Solve + Send>> {
+        Some(Box::new(Panics))
+    }
+}
+
+#[test]
+fn a_panicking_worker_panics_the_search() {
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let text = std::fs::read_to_string("fixtures/tiny/pocket.scen").expect("scen");
+        let map = std::fs::read_to_string("fixtures/tiny/pocket.map").expect("map");
+        let instance = movingai::from_text(&map, "pocket.map", &text, "pocket.scen", None).expect("instance");
+        let config = Config {
+            algorithm: Algorithm::Optimal,
+            eps: Eps::ZERO,
+            model: Model::Standard,
+            amo: Default::default(),
+            one_position: false,
+            cardinality: Default::default(),
+            timeout: None,
+            solver_timeout: None,
+            max_delta: None,
+            max_clauses: mapf_sat::encode::DEFAULT_MAX_CLAUSES,
+            jobs: 2,
+            command: vec!["test".into()],
+        };
+        let found = std::panic::catch_unwind(|| search::run(&instance, &config, &mut Panics, |_| {}).is_ok());
+        let _ = tx.send(found.is_err());
+    });
+    let panicked = rx.recv_timeout(std::time::Duration::from_secs(20)).expect("the search hangs");
+    assert!(panicked, "the solver's panic was swallowed");
 }
 
 #[test]

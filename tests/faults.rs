@@ -91,12 +91,13 @@ fn every_fault_is_reported_as_itself() {
     }
 }
 
-/// Runs the search with two jobs and kissat deciding only the Deltas in `real`: every
-/// other solver call hangs and must be cancelled (killed) once another Delta makes it
-/// moot, leaving the answer of a search one at a time.
-fn cancelled_speculation(instance: &[&str], real: &str, cost: u64, lower_bound: u64) {
-    let solver = "fixtures/fake-solver real-or-hang {}";
-    let envs = [("FAKE_SOLVER_REAL", real)];
+/// Runs the search with two jobs and the fake's per-Delta `plan` (`DELTA=ACTION ...`,
+/// fixtures/fake-solver): every Delta it leaves out hangs and must be cancelled
+/// (killed) once a smaller SAT Delta makes it moot, leaving the answer of a search one
+/// at a time.
+fn cancelled_speculation(instance: &[&str], plan: &str, cost: u64, lower_bound: u64) {
+    let solver = "fixtures/fake-solver plan {}";
+    let envs = [("FAKE_SOLVER_PLAN", plan)];
     let (out, elapsed, pgids) = drive_on(&[instance, &["--jobs", "2"]].concat(), solver, &envs);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(0), "{stderr}");
@@ -114,26 +115,28 @@ fn cancelled_speculation(instance: &[&str], real: &str, cost: u64, lower_bound: 
 fn a_sat_delta_cancels_the_larger_one() {
     // Delta* = 0 here: Delta 1 runs beside it and hangs.
     let instance = ["--scen", "fixtures/random-32-32-10-random-1.scen", "--agents", "3"];
-    cancelled_speculation(&instance, "0", 76, 76);
+    cancelled_speculation(&instance, "0=real", 76, 76);
 }
 
 #[test]
-fn an_unsat_delta_cancels_the_smaller_one() {
-    // pocket: Delta* = 2; Delta 0 hangs until Delta 1's UNSAT decides it.
-    cancelled_speculation(&["--scen", "fixtures/tiny/pocket.scen"], "1 2", 8, 8);
-}
-
-#[test]
-fn preset_conventions_apply_behind_a_preset_name() {
-    // cryptominisat5's exit 15 with `s INDETERMINATE` is its own time limit: a limit, not a failure.
-    let dir = tempfile::tempdir().expect("tempdir");
-    let fake = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/fake-solver");
-    std::os::unix::fs::symlink(&fake, dir.path().join("cryptominisat5")).expect("symlink");
-    let path = format!("{}:{}", dir.path().display(), std::env::var("PATH").unwrap_or_default());
-    let (out, _, _) = drive("cryptominisat5", &[("PATH", &path), ("FAKE_SOLVER_MODE", "exit15")]);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(4), "{stderr}");
-    assert!(stderr.contains("INDETERMINATE"), "{stderr}");
+fn a_failure_is_not_excused_by_a_larger_unsat() {
+    // Delta 0 crashes after Delta 1 said UNSAT: one at a time the search fails at Delta 0,
+    // and so it must with two jobs, whatever order the answers come in (Delta 1's UNSAT
+    // would decide Delta 0, but --jobs must not turn a failure into a plan). Then Delta
+    // 1 crashes after Delta 2 said UNSAT.
+    for plan in ["0=0.3+segv 1=unsat", "0=unsat 1=0.3+segv 2=unsat"] {
+        for jobs in ["1", "2"] {
+            let envs = [("FAKE_SOLVER_PLAN", plan)];
+            let instance = ["--scen", "fixtures/tiny/pocket.scen", "--jobs", jobs];
+            let (out, _, pgids) = drive_on(&instance, "fixtures/fake-solver plan {}", &envs);
+            let stderr = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(3), "{plan} --jobs {jobs}: {stderr}");
+            assert!(stderr.contains("signal 11"), "{plan} --jobs {jobs}: {stderr}");
+            for pgid in pgids {
+                assert!(!group_alive(pgid), "solver processes survive in group {pgid}");
+            }
+        }
+    }
 }
 
 /// Starts mapf-drive with a hanging fake, sends `signal` once the fake runs, and

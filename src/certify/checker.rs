@@ -10,7 +10,7 @@
 //! is a [`CheckError`]: the refutation is then not certified, and the error says why.
 
 use crate::solver::process::{self, Job};
-use crate::solver::{Cancel, Exit};
+use crate::solver::{Exit, Limits};
 use std::ffi::OsString;
 use std::path::Path;
 use std::time::Duration;
@@ -120,30 +120,25 @@ impl Checker {
     }
 
     /// Returns the checker's verdict on `proof` as a refutation of the DIMACS file
-    /// `formula`, within `timeout`.
+    /// `formula`, within `limits` (a cancelled check ends like a timed-out one).
     ///
     /// # Errors
     /// A [`CheckError`] when the checker gives no verdict.
-    pub fn check(
-        &self,
-        formula: &Path,
-        proof: &Path,
-        timeout: Option<Duration>,
-    ) -> Result<Verdict, CheckError> {
+    pub fn check(&self, formula: &Path, proof: &Path, limits: &Limits) -> Result<Verdict, CheckError> {
         let args: Vec<OsString> = vec![formula.into(), proof.into()];
         let finished = process::run(&Job {
             solver: &self.label,
             program: &self.program,
             args,
             stdin: None,
-            timeout,
-            cancel: &Cancel::default(),
+            timeout: limits.timeout,
+            cancel: &limits.cancel,
         })
         .map_err(|source| CheckError::Run { checker: self.label.clone(), source })?;
         let Some(exit) = finished.exit else {
             return Err(CheckError::Timeout {
                 checker: self.label.clone(),
-                limit: timeout.unwrap_or_default(),
+                limit: limits.timeout.unwrap_or_default(),
             });
         };
         let s_line = finished.stdout.lines().rev().find(|l| l.starts_with("s ")).map(str::trim_end);

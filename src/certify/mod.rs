@@ -127,16 +127,34 @@ impl State {
         let call = self.calls.fetch_add(1, Ordering::Relaxed);
         let proof = self.dir.path().join(format!("proof-{call}.drat"));
         let answer = inner.solve_proving(cnf, comments, limits, &proof);
-        if let Ok(Answer::Unsat) = answer {
-            let record = self.certify(&*inner, call, cnf, comments, &proof);
-            self.lock().push(record);
-        }
+        let answer = match answer {
+            Ok(Answer::Unsat) => {
+                let record = self.certify(&*inner, call, cnf, comments, &proof, limits);
+                // A cancelled check proves nothing either way, and the search no
+                // longer needs this answer: no record, as for any cancelled call.
+                if limits.cancel.is_raised() {
+                    Err(SolverError::Cancelled { solver: inner.name() })
+                } else {
+                    self.lock().push(record);
+                    Ok(Answer::Unsat)
+                }
+            }
+            other => other,
+        };
         let _ = std::fs::remove_file(&proof);
         answer
     }
 
     /// Returns the certificate of an UNSAT answer of `inner` whose proof should be at `proof`.
-    fn certify(&self, inner: &dyn Solve, call: u64, cnf: &Cnf, comments: &[String], proof: &Path) -> Record {
+    fn certify(
+        &self,
+        inner: &dyn Solve,
+        call: u64,
+        cnf: &Cnf,
+        comments: &[String],
+        proof: &Path,
+        limits: &Limits,
+    ) -> Record {
         let options = &self.options;
         let t0 = Instant::now();
         let delta = header::param(comments, "delta").and_then(|d| d.parse().ok()).unwrap_or_default();
@@ -168,7 +186,8 @@ impl State {
         if let Err(e) = written {
             return record(false, label, format!("not checked: writing {}: {e}", formula.display()));
         }
-        let verdict = options.checker.check(&formula, proof, options.timeout);
+        let limits = Limits { timeout: options.timeout, cancel: limits.cancel.clone() };
+        let verdict = options.checker.check(&formula, proof, &limits);
         let _ = std::fs::remove_file(&formula);
         match verdict {
             Ok(Verdict::Verified) => record(true, label, "s VERIFIED".to_owned()),

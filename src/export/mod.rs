@@ -292,16 +292,23 @@ impl<I: Inner> Exporter<I> {
 
     /// Waits for the formulas to be written, merges this run's entries into the
     /// manifest, rewrites the description, and returns what was exported (`None` if
-    /// nothing was asked for); `certified(delta)` tells whether iteration Delta's
-    /// refutation was checked.
+    /// nothing was asked for); `found` is the Delta of the search's SAT answer (`None`
+    /// if it failed) and `certified(delta)` tells whether iteration Delta's refutation
+    /// was checked.
     ///
-    /// The held formulas, the last UNSAT and the first SAT one, are written here, also
-    /// when the search stopped at a limit: their status is known.
+    /// The held formulas are written here: the last UNSAT one also when the search
+    /// stopped at a limit (its status is known), the first SAT one only if it is the
+    /// search's answer (under `--jobs` a speculative SAT above a failed Delta is not:
+    /// one at a time would never have solved it).
     ///
     /// # Errors
     /// The first error writing a formula (the manifest then keeps the entries written
     /// before it), or [`Error::Io`] / [`Error::Input`] for the manifest.
-    pub fn finish(self, certified: impl Fn(u64) -> Option<bool>) -> Result<Option<Summary>> {
+    pub fn finish(
+        self,
+        found: Option<u64>,
+        certified: impl Fn(u64) -> Option<bool>,
+    ) -> Result<Option<Summary>> {
         let Some(state) = self.state else { return Ok(None) };
         let dir = state.options.dir.clone();
         let mut pending = state.pending.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
@@ -309,7 +316,7 @@ impl<I: Inner> Exporter<I> {
         if let Some(h) = pending.last_unsat.take() {
             state.export(pending, h, plan::Answer::Unsat);
         }
-        if let Some(h) = pending.first_sat.take() {
+        if let Some(h) = pending.first_sat.take().filter(|h| Some(h.delta) == found) {
             state.export(pending, h, plan::Answer::Sat);
         }
         let (mut entries, error) = match pending.writer.take() {

@@ -8,13 +8,15 @@
 //! Solver failures and limits end the search with an error, never with a bound.
 //!
 //! With `jobs` > 1 the loop solves a window of consecutive Deltas at once, one thread
-//! each (the encoding of one overlaps the solving of another). It rests on every
-//! algorithm's formulas being monotone in Delta: a plan of F(Delta) waits one more step
-//! at the goals and is a plan of F(Delta + 1) (the windows, the horizon and Delta' only
-//! grow). So an UNSAT Delta decides every smaller one, which is abandoned, and a SAT
-//! Delta every larger one. The search ends when the smallest SAT Delta is the smallest
-//! undecided one: the same Delta, formula and (for a deterministic solver) plan as one
-//! at a time. A failure at a Delta counts only once every smaller Delta is UNSAT.
+//! each (the encoding of one overlaps the solving of another): the smallest Deltas not
+//! answered yet. Every algorithm's formulas are monotone in Delta (a plan of F(Delta)
+//! waits one more step at the goals and is a plan of F(Delta + 1): the windows, the
+//! horizon and Delta' only grow), so a SAT answer makes every larger Delta moot, and
+//! those calls are cancelled. The search ends when every Delta below the smallest SAT
+//! one was answered UNSAT, and fails at the smallest failed Delta once every Delta below
+//! it was: the same answers, iterations, plan (for a deterministic solver) and errors as
+//! one at a time, only sooner. (An UNSAT answer would decide the smaller Deltas too;
+//! the window does not use that, so that `--jobs` never turns a failure into a plan.)
 
 pub mod progress;
 
@@ -31,6 +33,7 @@ use crate::instance::Instance;
 use crate::model::Model;
 use crate::plan::{self, Iteration};
 use crate::solver::{Answer, Cancel, Limits, Solve, SolverError};
+use std::collections::{BTreeMap, BTreeSet};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
@@ -171,6 +174,36 @@ enum Message {
     Encoded(u32, u32, u32, usize),
     /// Delta is done, with the worker's solver to reuse.
     Done(u32, Result<Solved>, Box<dyn Solve + Send>),
+    /// Delta's thread panicked (sent by its [`Report`] as it unwinds).
+    Panicked(u32),
+}
+
+/// A worker's line back to the window; dropped before it said `Done` (a panic), it
+/// says [`Message::Panicked`], so the window does not wait for it forever.
+struct Report {
+    tx: mpsc::Sender<Message>,
+    delta: u32,
+    done: bool,
+}
+
+impl Drop for Report {
+    fn drop(&mut self) {
+        if !self.done {
+            let _ = self.tx.send(Message::Panicked(self.delta));
+        }
+    }
+}
+
+/// The running Deltas and their cancel flags; dropping it cancels them all, so that
+/// the scope's join does not wait for work nobody needs.
+struct Running(Vec<(u32, Cancel)>);
+
+impl Drop for Running {
+    fn drop(&mut self) {
+        for (_, cancel) in &self.0 {
+            cancel.raise();
+        }
+    }
 }
 
 impl Search<'_> {
@@ -192,8 +225,8 @@ impl Search<'_> {
         Err(Error::Limit("Delta overflowed".into()))
     }
 
-    /// The window: up to one Delta per solver at once, always the smallest undecided
-    /// ones (see the module docs for why that is sound).
+    /// The window: up to one Delta per solver at once, always the smallest ones not
+    /// answered yet (see the module docs for why that is sound).
     fn window(
         &self,
         mut idle: Vec<Box<dyn Solve + Send>>,
@@ -201,75 +234,89 @@ impl Search<'_> {
     ) -> Result<Outcome> {
         let (tx, rx) = mpsc::channel::<Message>();
         std::thread::scope(|scope| {
-            // Every Delta below `lo` is UNSAT; `sat` is the smallest SAT Delta and its paths.
+            // Every Delta below `lo` was answered UNSAT; `unsat` holds the UNSAT answers
+            // above it; `sat` is the smallest SAT Delta and its paths.
             let mut lo = 0u32;
             let mut next = 0u32;
+            let mut unsat: BTreeSet<u32> = BTreeSet::new();
             let mut sat: Option<(u32, Vec<Vec<Vertex>>)> = None;
-            // Failures wait for every smaller Delta to be decided.
-            let mut failed: Option<(u32, Error)> = None;
-            let mut running: Vec<(u32, Cancel)> = Vec::new();
+            // Failed Deltas: the smallest ends the search once `lo` reaches it.
+            let mut failed: BTreeMap<u32, Error> = BTreeMap::new();
+            // Raised on every way out, a panic included, before the scope joins.
+            let mut running = Running(Vec::new());
             let mut iterations = Vec::new();
-            let result = loop {
+            loop {
+                if let Some(signal) = crate::interrupt::pending() {
+                    return Err(Error::Interrupted(signal));
+                }
                 if let Some((delta, paths)) = sat.take_if(|(d, _)| *d == lo) {
-                    break Ok(self.outcome(delta, paths, std::mem::take(&mut iterations)));
+                    return Ok(self.outcome(delta, paths, iterations));
                 }
-                // A failure below `lo` is moot: a larger Delta was UNSAT.
-                failed.take_if(|(d, _)| *d < lo);
-                if let Some((_, e)) = failed.take_if(|(d, _)| *d == lo) {
-                    break Err(e);
+                let first_failed = failed.first_key_value().map(|(&d, _)| d);
+                if first_failed == Some(lo) {
+                    return Err(failed.remove(&lo).unwrap_or_else(|| unreachable!("the first key")));
                 }
-                let cap =
-                    [sat.as_ref().map(|s| s.0), failed.as_ref().map(|f| f.0)].into_iter().flatten().min();
+                let cap = [sat.as_ref().map(|s| s.0), first_failed].into_iter().flatten().min();
                 while next < cap.unwrap_or(u32::MAX) && !idle.is_empty() {
                     if let Err(e) = self.may_start(next) {
-                        failed = Some((next, e));
+                        failed.insert(next, e);
                         break;
                     }
-                    let (delta, cancel, tx) = (next, Cancel::default(), tx.clone());
+                    let (delta, cancel) = (next, Cancel::default());
+                    let report = Report { tx: tx.clone(), delta, done: false };
                     let mut solver = idle.pop().unwrap_or_else(|| unreachable!("checked non-empty"));
-                    running.push((delta, cancel.clone()));
+                    running.0.push((delta, cancel.clone()));
                     scope.spawn(move || {
+                        let mut report = report;
                         let solved = self.attempt(delta, solver.as_mut(), &cancel, &mut |d, mu, v, c| {
-                            let _ = tx.send(Message::Encoded(d, mu, v, c));
+                            let _ = report.tx.send(Message::Encoded(d, mu, v, c));
                         });
-                        let _ = tx.send(Message::Done(delta, solved, solver));
+                        report.done = true;
+                        let _ = report.tx.send(Message::Done(delta, solved, solver));
                     });
                     next += 1;
                 }
-                if running.is_empty() {
-                    // Nothing can run: a failure or limit at `next` is the answer.
-                    break Err(failed
-                        .take()
+                if running.0.is_empty() {
+                    // Nothing can run: the failure or limit at `next` is the answer.
+                    return Err(failed
+                        .pop_first()
                         .map_or_else(|| Error::Limit("Delta overflowed".into()), |f| f.1));
                 }
-                let Ok(message) = rx.recv() else {
-                    break Err(Error::Limit("search workers vanished".into()));
-                };
+                // `tx` lives here, so this waits for a message; a worker always sends one.
+                let Ok(message) = rx.recv() else { return Err(Error::Limit("Delta overflowed".into())) };
                 let (delta, solved, solver) = match message {
                     Message::Encoded(delta, mu, variables, clauses) => {
                         progress(Event::Solving { delta, mu, variables, clauses });
                         continue;
                     }
+                    // The scope re-raises the panic when it joins the thread.
+                    Message::Panicked(delta) => {
+                        return Err(Error::Limit(format!("the thread of Delta = {delta} panicked")))
+                    }
                     Message::Done(delta, solved, solver) => (delta, solved, solver),
                 };
                 idle.push(solver);
-                running.retain(|(d, _)| *d != delta);
+                running.0.retain(|(d, _)| *d != delta);
                 match solved {
                     Err(Error::Solver(SolverError::Cancelled { .. })) => {}
                     Err(e @ (Error::Interrupted(_) | Error::Solver(SolverError::Interrupted { .. }))) => {
-                        break Err(e);
+                        return Err(e);
                     }
                     Err(e) => {
-                        let moot = delta < lo || sat.as_ref().is_some_and(|s| delta > s.0);
-                        if !moot && failed.as_ref().map_or(true, |f| delta < f.0) {
-                            failed = Some((delta, e));
+                        if sat.as_ref().map_or(true, |s| delta < s.0) {
+                            failed.insert(delta, e);
                         }
                     }
                     Ok(solved) => {
                         progress(Event::Finished(&solved.iteration));
                         iterations.push(solved.iteration);
                         match solved.paths {
-                            None => lo = lo.max(delta + 1),
+                            None => {
+                                unsat.insert(delta);
+                                while unsat.remove(&lo) {
+                                    lo += 1;
+                                }
+                            }
                             Some(paths) => {
                                 if sat.as_ref().map_or(true, |s| delta < s.0) {
                                     sat = Some((delta, paths));
@@ -279,17 +326,12 @@ impl Search<'_> {
                     }
                 }
                 let cap = sat.as_ref().map_or(u32::MAX, |s| s.0);
-                for (d, cancel) in &running {
-                    if *d < lo || *d > cap {
+                for (d, cancel) in &running.0 {
+                    if *d > cap {
                         cancel.raise();
                     }
                 }
-            };
-            // The scope joins the workers; stop them first.
-            for (_, cancel) in &running {
-                cancel.raise();
             }
-            result
         })
     }
 
@@ -314,6 +356,10 @@ impl Search<'_> {
         encoded: &mut dyn FnMut(u32, u32, u32, usize),
     ) -> Result<Solved> {
         let (config, instance, dist) = (self.config, self.instance, &self.dist);
+        let cancelled = || Error::Solver(SolverError::Cancelled { solver: solver.name() });
+        if cancel.is_raised() {
+            return Err(cancelled());
+        }
         let t0 = Instant::now();
         let mu = dist.mu0() + delta;
         let params = Params {
@@ -342,7 +388,7 @@ impl Search<'_> {
             (a, b) => a.or(b),
         };
         if cancel.is_raised() {
-            return Err(Error::Solver(SolverError::Cancelled { solver: solver.name() }));
+            return Err(cancelled());
         }
         encoded(delta, mu, enc.cnf.num_vars(), enc.cnf.num_clauses());
         let t1 = Instant::now();
