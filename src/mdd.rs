@@ -60,18 +60,31 @@ impl Mdd {
         for (t, layer) in self.layers.iter_mut().enumerate() {
             layer.retain(|&v| !blocked(t, v));
         }
-        let linked = |from: &[Vertex], v: Vertex| {
-            from.binary_search(&v).is_ok() || graph.neighbors(v).iter().any(|u| from.binary_search(u).is_ok())
+        // Every node still has its successor and predecessor when none was blocked.
+        if self.num_nodes() == before {
+            return 0;
+        }
+        // `marked[u]`: u is in the layer being linked to (a scratch array over the
+        // vertices: a lookup per candidate instead of a binary search).
+        let mut marked = vec![false; graph.num_vertices()];
+        let mut keep_linked = |now: &mut Vec<Vertex>, to: &[Vertex]| {
+            for &u in to {
+                marked[u as usize] = true;
+            }
+            now.retain(|&v| marked[v as usize] || graph.neighbors(v).iter().any(|&u| marked[u as usize]));
+            for &u in to {
+                marked[u as usize] = false;
+            }
         };
         // Backward then forward reaches the fixpoint: a node dropped going forward had no
         // surviving predecessor, so no survivor depended on it as its only successor.
         for t in (0..self.layers.len().saturating_sub(1)).rev() {
             let (now, next) = self.layers.split_at_mut(t + 1);
-            now[t].retain(|&v| linked(&next[0], v));
+            keep_linked(&mut now[t], &next[0]);
         }
         for t in 1..self.layers.len() {
             let (prev, now) = self.layers.split_at_mut(t);
-            now[0].retain(|&v| linked(&prev[t - 1], v));
+            keep_linked(&mut now[0], &prev[t - 1]);
         }
         if self.layers.iter().any(Vec::is_empty) {
             self.layers.clear();
