@@ -18,8 +18,8 @@
 //!
 //! Under `mapf-drive --jobs` the answers come in any order, from the exporter's forks
 //! too: it holds the UNSAT formula of the largest Delta and the SAT one of the smallest
-//! until [`Exporter::finish`]; with [`Options::all`] it exports every answered formula,
-//! a speculative one beyond the optimum included.
+//! until [`Exporter::finish`], which writes the SAT one only if it is the search's
+//! answer; so the files are those of one at a time, with [`Options::all`] too.
 //!
 //! What it does not do: it never changes a formula or an answer, and a formula whose
 //! status is unknown (the solver timed out) is not exported.
@@ -38,7 +38,6 @@ use crate::instance::{Instance, Origin};
 use crate::plan;
 use crate::search::Config;
 use crate::solver::{fork_wrapped, Answer, Inner, Limits, Solve, SolverError};
-use std::cmp::Ordering;
 use std::io::{self, BufWriter, Write};
 use std::os::unix::fs::PermissionsExt;
 use std::path::{Path, PathBuf};
@@ -214,7 +213,7 @@ struct State {
 struct Pending {
     /// The UNSAT formula of the largest Delta (without `--export-all`).
     last_unsat: Option<Held>,
-    /// The SAT formula of the smallest Delta (without `--export-all`).
+    /// The SAT formula of the smallest Delta.
     first_sat: Option<Held>,
     writer: Option<Writer>,
     /// Formulas left out by the hardness window: (file, seconds).
@@ -380,24 +379,28 @@ impl State {
         let _ = writer.jobs.send(Job { cnf, comments, path, level: options.xz_level, entry });
     }
 
-    /// Takes an answer: exports it (`--export-all`) or holds it if it may be the last
-    /// UNSAT or the first SAT formula.
+    /// Takes an answer: exports an UNSAT one at once under `--export-all` (every UNSAT
+    /// Delta is below the optimum), else holds it if it may be the last UNSAT or the
+    /// first SAT formula; a SAT one always waits for [`Exporter::finish`], which writes it
+    /// only if it is the search's answer (under `--jobs`, a larger Delta's SAT can come
+    /// first, and one at a time would not have solved it).
     fn answered(&self, cnf: &Cnf, comments: &[String], answer: &Answer, seconds: f64) {
         let delta = header::param(comments, "delta").and_then(|v| v.parse::<u64>().ok()).unwrap_or_default();
         let mut pending = self.pending.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
         let pending = &mut *pending;
-        let (status, slot, better) = match answer {
-            Answer::Unsat => (plan::Answer::Unsat, &mut pending.last_unsat, Ordering::Greater),
-            Answer::Sat(_) => (plan::Answer::Sat, &mut pending.first_sat, Ordering::Less),
-        };
-        if !self.options.all && slot.as_ref().is_some_and(|h| delta.cmp(&h.delta) != better) {
-            return;
-        }
-        let held = Held { delta, cnf: cnf.clone(), comments: comments.to_vec(), seconds };
-        if self.options.all {
-            self.export(pending, held, status);
-        } else {
-            *slot = Some(held);
+        let held = |delta| Held { delta, cnf: cnf.clone(), comments: comments.to_vec(), seconds };
+        match answer {
+            Answer::Unsat if self.options.all => self.export(pending, held(delta), plan::Answer::Unsat),
+            Answer::Unsat => {
+                if pending.last_unsat.as_ref().map_or(true, |h| delta > h.delta) {
+                    pending.last_unsat = Some(held(delta));
+                }
+            }
+            Answer::Sat(_) => {
+                if pending.first_sat.as_ref().map_or(true, |h| delta < h.delta) {
+                    pending.first_sat = Some(held(delta));
+                }
+            }
         }
     }
 }
