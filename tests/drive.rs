@@ -102,6 +102,24 @@ fn jobs_give_the_plan_of_one_at_a_time() {
     }
 }
 
+/// Returns a library search configuration with the default encodings and two jobs.
+fn config(algorithm: Algorithm, model: Model, max_delta: Option<u32>) -> Config {
+    Config {
+        algorithm,
+        eps: Eps::ZERO,
+        model,
+        amo: Default::default(),
+        one_position: false,
+        cardinality: Default::default(),
+        timeout: None,
+        solver_timeout: None,
+        max_delta,
+        max_clauses: mapf_sat::encode::DEFAULT_MAX_CLAUSES,
+        jobs: 2,
+        command: vec!["test".into()],
+    }
+}
+
 /// A solver that forks and panics: the search must pass the panic on, not wait forever.
 struct Panics;
 
@@ -131,20 +149,7 @@ fn a_panicking_worker_panics_the_search() {
         let text = std::fs::read_to_string("fixtures/tiny/pocket.scen").expect("scen");
         let map = std::fs::read_to_string("fixtures/tiny/pocket.map").expect("map");
         let instance = movingai::from_text(&map, "pocket.map", &text, "pocket.scen", None).expect("instance");
-        let config = Config {
-            algorithm: Algorithm::Optimal,
-            eps: Eps::ZERO,
-            model: Model::Standard,
-            amo: Default::default(),
-            one_position: false,
-            cardinality: Default::default(),
-            timeout: None,
-            solver_timeout: None,
-            max_delta: None,
-            max_clauses: mapf_sat::encode::DEFAULT_MAX_CLAUSES,
-            jobs: 2,
-            command: vec!["test".into()],
-        };
+        let config = config(Algorithm::Optimal, Model::Standard, None);
         let found = std::panic::catch_unwind(|| search::run(&instance, &config, &mut Panics, |_| {}).is_ok());
         let _ = tx.send(found.is_err());
     });
@@ -223,20 +228,7 @@ fn makespan_plans_have_the_reference_makespan() {
         let Some((map, scen)) = r::to_movingai(&t) else { continue };
         let instance = movingai::from_text(&map, "tiny.map", &scen, "tiny.scen", None).expect("instance");
         for (m, model) in [(r::Model::Standard, Model::Standard), (r::Model::Pebble, Model::Pebble)] {
-            let config = Config {
-                algorithm: Algorithm::Makespan,
-                eps: Eps::ZERO,
-                model,
-                amo: Default::default(),
-                one_position: false,
-                cardinality: Default::default(),
-                timeout: None,
-                solver_timeout: None,
-                max_delta: Some(12),
-                max_clauses: mapf_sat::encode::DEFAULT_MAX_CLAUSES,
-                jobs: 2,
-                command: vec!["test".into()],
-            };
+            let config = config(Algorithm::Makespan, model, Some(12));
             let found = search::run(&instance, &config, &mut Embedded::new(), |_| {});
             match r::optimal_makespan(&t, m) {
                 None => assert!(found.is_err(), "{t:?} {m:?}: plan for an unsolvable instance"),

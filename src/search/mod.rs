@@ -252,10 +252,10 @@ impl Search<'_> {
                 if let Some((delta, paths)) = sat.take_if(|(d, _)| *d == lo) {
                     return Ok(self.outcome(delta, paths, iterations));
                 }
-                let first_failed = failed.first_key_value().map(|(&d, _)| d);
-                if first_failed == Some(lo) {
-                    return Err(failed.remove(&lo).unwrap_or_else(|| unreachable!("the first key")));
+                if let Some(failure) = failed.first_entry().filter(|f| *f.key() == lo) {
+                    return Err(failure.remove());
                 }
+                let first_failed = failed.first_key_value().map(|(&d, _)| d);
                 let cap = [sat.as_ref().map(|s| s.0), first_failed].into_iter().flatten().min();
                 while next < cap.unwrap_or(u32::MAX) && !idle.is_empty() {
                     if let Err(e) = self.may_start(next) {
@@ -283,7 +283,9 @@ impl Search<'_> {
                         .map_or_else(|| Error::Limit("Delta overflowed".into()), |f| f.1));
                 }
                 // `tx` lives here, so this waits for a message; a worker always sends one.
-                let Ok(message) = rx.recv() else { return Err(Error::Limit("Delta overflowed".into())) };
+                let Ok(message) = rx.recv() else {
+                    return Err(Error::Limit("the search's threads hung up".into()));
+                };
                 let (delta, solved, solver) = match message {
                     Message::Encoded(delta, mu, variables, clauses) => {
                         progress(Event::Solving { delta, mu, variables, clauses });
