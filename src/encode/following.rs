@@ -8,19 +8,14 @@
 //!
 //! Together with `vertex_conflict` this forbids following, swaps and rotations.
 
-use super::{Nodes, Shared};
+use super::shared::Shared;
+use super::Nodes;
 use crate::cnf::Cnf;
 
-pub(super) fn encode(nodes: &Nodes<'_>, cnf: &mut Cnf) {
-    let mut shared = Shared::new(nodes.graph.num_vertices());
-    let (mut now, mut next) = (Vec::new(), Vec::new());
+pub(super) fn encode(nodes: &Nodes<'_>, shared: &Shared, cnf: &mut Cnf) {
     for t in 0..nodes.mu {
         // Only a vertex two agents hold at t or t + 1 can have a pair.
-        nodes.mark_shared(t..t + 2, &mut shared);
-        nodes.shared_nodes(t, &mut shared, &mut now);
-        nodes.shared_nodes(t + 1, &mut shared, &mut next);
-        nodes.unmark_shared(t..t + 2, &mut shared);
-        let mut rest = next.as_slice();
+        let (now, mut rest) = (shared.layer(t), shared.layer(t + 1));
         for here in now.chunk_by(|x, y| x.0 == y.0) {
             let v = here[0].0;
             let start = rest.partition_point(|n| n.0 < v);

@@ -12,6 +12,7 @@ mod cost;
 mod endpoints;
 mod following;
 mod one_position;
+mod shared;
 mod successor;
 mod swap_conflict;
 mod vertex_conflict;
@@ -26,6 +27,7 @@ use crate::graph::{Graph, Vertex};
 use crate::instance::Instance;
 use crate::mdd::Mdd;
 use crate::model::Model;
+use shared::Shared;
 
 /// Everything that determines the formula besides the instance.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -176,91 +178,6 @@ impl Nodes<'_> {
     /// Returns the variable of agent `a` at `v` at `t`, if that node exists.
     pub fn lookup(&self, a: usize, t: usize, v: Vertex) -> Option<i32> {
         self.mdds[a].index(t, v).map(|j| self.var(a, t, j))
-    }
-
-    /// Marks in `shared` the vertices that the MDDs of two or more agents hold in
-    /// layers `ts` (one agent in both of two layers counts once).
-    pub fn mark_shared(&self, ts: std::ops::Range<usize>, shared: &mut Shared) {
-        for t in ts {
-            for (a, mdd) in self.mdds.iter().enumerate() {
-                let me = a as u32 + 1;
-                for &v in mdd.layer(t) {
-                    let owner = &mut shared.owner[v as usize];
-                    if *owner == 0 {
-                        *owner = me;
-                    } else if *owner != me && *owner != Shared::MANY {
-                        *owner = Shared::MANY;
-                        shared.many.push(v);
-                    }
-                }
-            }
-        }
-        shared.many.sort_unstable();
-    }
-
-    /// Undoes [`Nodes::mark_shared`] for the same layers.
-    pub fn unmark_shared(&self, ts: std::ops::Range<usize>, shared: &mut Shared) {
-        for t in ts {
-            for mdd in self.mdds {
-                for &v in mdd.layer(t) {
-                    shared.owner[v as usize] = 0;
-                }
-            }
-        }
-        shared.many.clear();
-    }
-
-    /// Returns in `out` (vertex, agent, variable) of the nodes of layer `t` at vertices
-    /// marked in `shared`, sorted by vertex then agent (a counting sort over the shared
-    /// vertices: the agents come in order already).
-    pub fn shared_nodes(&self, t: usize, shared: &mut Shared, out: &mut Vec<(Vertex, usize, i32)>) {
-        let Shared { owner, slot, many } = shared;
-        let at = |v: Vertex| owner[v as usize] == Shared::MANY;
-        for &v in many.iter() {
-            slot[v as usize] = 0;
-        }
-        for mdd in self.mdds {
-            for &v in mdd.layer(t).iter().filter(|&&v| at(v)) {
-                slot[v as usize] += 1;
-            }
-        }
-        let mut total = 0;
-        for &v in many.iter() {
-            let count = slot[v as usize];
-            slot[v as usize] = total;
-            total += count;
-        }
-        out.clear();
-        out.resize(total as usize, (0, 0, 0));
-        for (a, mdd) in self.mdds.iter().enumerate() {
-            for (j, &v) in mdd.layer(t).iter().enumerate().filter(|&(_, &v)| at(v)) {
-                let k = &mut slot[v as usize];
-                out[*k as usize] = (v, a, self.var(a, t, j));
-                *k += 1;
-            }
-        }
-    }
-}
-
-/// The vertices several agents' MDDs hold in some layers: only there can agents clash,
-/// so the conflict families look at these nodes alone. A scratch array over the
-/// vertices, set and reset by walking the nodes, so finding them takes time linear in
-/// the nodes (sorting every node of a layer took a fifth of the encoding time).
-pub(crate) struct Shared {
-    /// 0: no agent; a + 1: agent a only; [`Shared::MANY`]: two or more.
-    owner: Vec<u32>,
-    /// Where [`Nodes::shared_nodes`] puts a vertex's next node.
-    slot: Vec<u32>,
-    /// The shared vertices, sorted.
-    many: Vec<Vertex>,
-}
-
-impl Shared {
-    const MANY: u32 = u32::MAX;
-
-    /// Returns an empty scratch for a graph of `num_vertices`.
-    pub fn new(num_vertices: usize) -> Shared {
-        Shared { owner: vec![0; num_vertices], slot: vec![0; num_vertices], many: Vec::new() }
     }
 }
 
@@ -413,17 +330,19 @@ pub fn encode_mdds(instance: &Instance, dist: &Distances, params: &Params, mdds:
         one_position::encode(&nodes, params.amo, &mut cnf);
     }
     record(Family::OnePosition, &cnf, before);
+    // Where agents can meet, found once for the three conflict families.
+    let shared = Shared::new(&nodes);
     let before = mark(&cnf);
-    vertex_conflict::encode(&nodes, params.amo, &mut cnf);
+    vertex_conflict::encode(&nodes, &shared, params.amo, &mut cnf);
     record(Family::VertexConflict, &cnf, before);
     let before = mark(&cnf);
     if params.model == Model::Standard {
-        swap_conflict::encode(&nodes, &mut cnf);
+        swap_conflict::encode(&nodes, &shared, &mut cnf);
     }
     record(Family::SwapConflict, &cnf, before);
     let before = mark(&cnf);
     if params.model == Model::Pebble {
-        following::encode(&nodes, &mut cnf);
+        following::encode(&nodes, &shared, &mut cnf);
     }
     record(Family::Following, &cnf, before);
 

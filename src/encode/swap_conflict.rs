@@ -9,48 +9,41 @@
 //! So the family is linear, not quadratic, in the number of agents sharing an edge.
 //! (An agent in both F and B cannot clash with itself in a plan: it is in one place at a time.)
 
-use super::{Nodes, Shared};
+use super::shared::{Node, Shared};
+use super::Nodes;
 use crate::cnf::Cnf;
 use crate::graph::Vertex;
-
-/// A node at a shared vertex, as [`Nodes::shared_nodes`] lists them: (vertex, agent, variable).
-type Node = (Vertex, usize, i32);
 
 /// One agent's move along an edge: (agent, from variable, to variable).
 type Move = (usize, i32, i32);
 
-pub(super) fn encode(nodes: &Nodes<'_>, cnf: &mut Cnf) {
+pub(super) fn encode(nodes: &Nodes<'_>, shared: &Shared, cnf: &mut Cnf) {
     let n = nodes.graph.num_vertices();
-    let mut shared = Shared::new(n);
-    let (mut now, mut next) = (Vec::new(), Vec::new());
     // Each vertex's run of nodes in `now` and `next`, set for the vertices listed.
     let (mut in_now, mut in_next) = (vec![(0, 0); n], vec![(0, 0); n]);
     let (mut up, mut down) = (Vec::new(), Vec::new());
     for t in 0..nodes.mu {
         // A swap over {u, v} needs other agents at u and at v in layers t and t + 1, so
         // both ends are shared; edges with an unshared end add nothing.
-        nodes.mark_shared(t..t + 2, &mut shared);
-        nodes.shared_nodes(t, &mut shared, &mut now);
-        nodes.shared_nodes(t + 1, &mut shared, &mut next);
-        nodes.unmark_shared(t..t + 2, &mut shared);
-        runs(&now, &mut in_now, true);
-        runs(&next, &mut in_next, true);
+        let (now, next) = (shared.layer(t), shared.layer(t + 1));
+        runs(now, &mut in_now, true);
+        runs(next, &mut in_next, true);
         // An MDD moves u -> v exactly when it has nodes (u, t) and (v, t + 1) of an edge,
         // so the movers are the agents both runs share; edges come in (u, v) order.
         for here in now.chunk_by(|x, y| x.0 == y.0) {
             let u = here[0].0;
             for &v in nodes.graph.neighbors(u).iter().filter(|&&v| v > u) {
-                let there = run(&now, &in_now, v);
+                let there = run(now, &in_now, v);
                 if there.is_empty() {
                     continue;
                 }
-                movers(here, run(&next, &in_next, v), &mut up);
-                movers(there, run(&next, &in_next, u), &mut down);
+                movers(here, run(next, &in_next, v), &mut up);
+                movers(there, run(next, &in_next, u), &mut down);
                 edge(&up, &down, cnf);
             }
         }
-        runs(&now, &mut in_now, false);
-        runs(&next, &mut in_next, false);
+        runs(now, &mut in_now, false);
+        runs(next, &mut in_next, false);
     }
 }
 
