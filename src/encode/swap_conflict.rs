@@ -13,6 +13,7 @@ use super::shared::{Node, Shared};
 use super::Nodes;
 use crate::cnf::Cnf;
 use crate::graph::Vertex;
+use std::cmp::Ordering;
 
 /// One agent's move along an edge: (agent, from variable, to variable).
 type Move = (usize, i32, i32);
@@ -32,14 +33,18 @@ pub(super) fn encode(nodes: &Nodes<'_>, shared: &Shared, cnf: &mut Cnf) {
         // so the movers are the agents both runs share; edges come in (u, v) order.
         for here in now.chunk_by(|x, y| x.0 == y.0) {
             let u = here[0].0;
+            let back = run(next, &in_next, u);
             for &v in nodes.graph.neighbors(u).iter().filter(|&&v| v > u) {
                 let there = run(now, &in_now, v);
-                if there.is_empty() {
+                if there.is_empty() || back.is_empty() {
                     continue;
                 }
+                // Without moves one way there is no pair: skip the other way.
                 movers(here, run(next, &in_next, v), &mut up);
-                movers(there, run(next, &in_next, u), &mut down);
-                edge(&up, &down, cnf);
+                if !up.is_empty() {
+                    movers(there, back, &mut down);
+                    edge(&up, &down, cnf);
+                }
             }
         }
         runs(now, &mut in_now, false);
@@ -67,13 +72,30 @@ fn run<'a>(list: &'a [Node], at: &[(u32, u32)], v: Vertex) -> &'a [Node] {
 /// sorted by agent), in agent order.
 fn movers(from: &[Node], to: &[Node], out: &mut Vec<Move>) {
     out.clear();
-    let mut to = to.iter().peekable();
-    for f in from {
-        while to.next_if(|n| n.1 < f.1).is_some() {}
-        if let Some(n) = to.next_if(|n| n.1 == f.1) {
-            out.push((f.1, f.2, n.2));
+    let (mut i, mut j) = (0, 0);
+    while let (Some(f), Some(n)) = (from.get(i), to.get(j)) {
+        match f.1.cmp(&n.1) {
+            Ordering::Less => i += 1,
+            Ordering::Greater => j += 1,
+            Ordering::Equal => {
+                out.push((f.1, f.2, n.2));
+                (i, j) = (i + 1, j + 1);
+            }
         }
     }
+}
+
+/// Returns how many agents both `up` and `down` (each in agent order) hold.
+fn common(up: &[Move], down: &[Move]) -> usize {
+    let (mut i, mut j, mut both) = (0, 0, 0);
+    while let (Some(f), Some(b)) = (up.get(i), down.get(j)) {
+        match f.0.cmp(&b.0) {
+            Ordering::Less => i += 1,
+            Ordering::Greater => j += 1,
+            Ordering::Equal => (i, j, both) = (i + 1, j + 1, both + 1),
+        }
+    }
+    both
 }
 
 /// Writes the clauses of one edge, `up` the moves from its low end, `down` from its high end.
@@ -81,7 +103,7 @@ fn edge(up: &[Move], down: &[Move], cnf: &mut Cnf) {
     if up.is_empty() || down.is_empty() {
         return;
     }
-    let pairs = up.len() * down.len() - up.iter().filter(|m| down.iter().any(|d| d.0 == m.0)).count();
+    let pairs = up.len() * down.len() - common(up, down);
     if pairs == 0 {
         return;
     }
