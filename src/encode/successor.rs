@@ -5,32 +5,39 @@
 
 use super::Nodes;
 use crate::cnf::Cnf;
+use crate::graph::Vertex;
 
 pub(super) fn encode(nodes: &Nodes<'_>, cnf: &mut Cnf) {
-    let mut clause = Vec::with_capacity(8);
-    // pos[u]: 1 + the index of u in the agent's layer t + 1, 0 if absent (a scratch
-    // array over the vertices: a lookup per candidate instead of a binary search).
-    let mut pos = vec![0u32; nodes.graph.num_vertices()];
+    let graph = nodes.graph;
+    let n = graph.num_vertices();
+    // Room for the node, waiting and every neighbour, written by index (cheaper than pushes).
+    let widest = (0..n as Vertex).map(|v| graph.neighbors(v).len()).max().unwrap_or(0);
+    let mut clause = vec![0; widest + 2];
+    // next[u]: the variable of u in the agent's layer t + 1, 0 if absent (a scratch array
+    // over the vertices: a lookup per candidate instead of a binary search).
+    let mut next = vec![0i32; n];
     for (a, mdd) in nodes.mdds.iter().enumerate() {
         for t in 0..nodes.mu {
-            let next = mdd.layer(t + 1);
-            for (k, &u) in next.iter().enumerate() {
-                pos[u as usize] = k as u32 + 1;
+            let layer = mdd.layer(t + 1);
+            for (k, &u) in layer.iter().enumerate() {
+                next[u as usize] = nodes.var(a, t + 1, k);
             }
             for (j, &v) in mdd.layer(t).iter().enumerate() {
-                clause.clear();
-                clause.push(-nodes.var(a, t, j));
+                clause[0] = -nodes.var(a, t, j);
+                let mut len = 1;
                 // Waiting first, then the neighbours in id order.
-                for u in std::iter::once(v).chain(nodes.graph.neighbors(v).iter().copied()) {
-                    if let Some(k) = pos[u as usize].checked_sub(1) {
-                        clause.push(nodes.var(a, t + 1, k as usize));
+                for u in std::iter::once(v).chain(graph.neighbors(v).iter().copied()) {
+                    let x = next[u as usize];
+                    if x != 0 {
+                        clause[len] = x;
+                        len += 1;
                     }
                 }
-                debug_assert!(clause.len() >= 2, "every MDD node below the horizon has a successor");
-                cnf.add(&clause);
+                debug_assert!(len >= 2, "every MDD node below the horizon has a successor");
+                cnf.add(&clause[..len]);
             }
-            for &u in next {
-                pos[u as usize] = 0;
+            for &u in layer {
+                next[u as usize] = 0;
             }
         }
     }
