@@ -29,18 +29,38 @@ impl Mdd {
         if from_start[goal as usize] > window {
             return Mdd { goal, window, layers: Vec::new() };
         }
-        let mut layers: Vec<Vec<Vertex>> =
-            (0..=mu).map(|t| if t >= window { vec![goal] } else { Vec::new() }).collect();
         // Each vertex on a start-goal walk of length <= window joins the layers
         // d(s, v) ..= window - d(v, g) below the window; going through the vertices in
-        // id order keeps every layer sorted, in time linear in the nodes.
-        for (v, (&ds, &dg)) in from_start.iter().zip(to_goal).enumerate() {
-            if ds == u32::MAX || dg == u32::MAX || u64::from(ds) + u64::from(dg) > u64::from(window) {
-                continue;
-            }
-            let end = (window - dg + 1).min(window);
-            for layer in layers.iter_mut().take(end as usize).skip(ds as usize) {
-                layer.push(v as Vertex);
+        // id order keeps every layer sorted, in time linear in the nodes. The spans are
+        // gathered first so that each layer is allocated once at its size.
+        let spans: Vec<(Vertex, u32, u32)> = from_start
+            .iter()
+            .zip(to_goal)
+            .enumerate()
+            .filter(|&(_, (&ds, &dg))| {
+                ds != u32::MAX && dg != u32::MAX && u64::from(ds) + u64::from(dg) <= u64::from(window)
+            })
+            .map(|(v, (&ds, &dg))| (v as Vertex, ds, (window - dg + 1).min(window)))
+            .collect();
+        // sizes[t]: the layer size change at t (a difference array over the spans).
+        let mut sizes = vec![0i64; window as usize + 1];
+        for &(_, start, end) in &spans {
+            sizes[start as usize] += 1;
+            sizes[end as usize] -= 1;
+        }
+        let mut size = 0;
+        let mut layers: Vec<Vec<Vertex>> = (0..=mu)
+            .map(|t| {
+                if t >= window {
+                    return vec![goal];
+                }
+                size += sizes[t as usize];
+                Vec::with_capacity(size as usize)
+            })
+            .collect();
+        for &(v, start, end) in &spans {
+            for layer in &mut layers[start as usize..end as usize] {
+                layer.push(v);
             }
         }
         Mdd { goal, window, layers }
