@@ -112,6 +112,9 @@ pub struct Outcome {
     pub write: f64,
     /// Wall seconds of every run of the row (`--repeat`); the fields above are the fastest's.
     pub runs: Vec<f64>,
+    /// The encoding share a `results.csv` holds (`--report`): its seconds are rounded to
+    /// milliseconds, too coarse to compute the share of a fast row again.
+    pub stored_share: Option<f64>,
 }
 
 impl Outcome {
@@ -127,6 +130,7 @@ impl Outcome {
             iters: Vec::new(),
             write: 0.0,
             runs: Vec::new(),
+            stored_share: None,
         }
     }
 
@@ -147,6 +151,9 @@ impl Outcome {
     /// `--jobs` one Delta's encoding overlaps another's solving, so the iterations' times
     /// add up to more than the wall time.
     pub fn encode_share(&self) -> Option<f64> {
+        if self.stored_share.is_some() {
+            return self.stored_share;
+        }
         let building = self.encode() + self.write;
         let work = self.encode() + self.solve().max(self.write);
         (work > 0.0 && !self.iters.is_empty()).then(|| building / work)
