@@ -145,14 +145,15 @@ fn intern(s: &str, known: &[&'static str]) -> &'static str {
 /// not in the file: each record gets as many iterations as it had, the first holding
 /// the total encode and solve seconds and the last the formula's size. A file without
 /// a `jobs` column is from before `--jobs`, when every row solved one Delta at a time:
-/// its rows get `--jobs 1`. The encoding share is read as stored (in a file from before
-/// `--jobs`, that is (encode + write) / wall), not computed from the rounded seconds.
+/// its rows get `--jobs 1`. The encoding share is read as stored, not computed from the
+/// rounded seconds, except in those old files, which stored another definition.
 pub fn from_csv(text: &str) -> Result<Vec<Record>, String> {
     let mut lines = text.lines();
     let header: Vec<String> = split_csv(lines.next().ok_or("empty file")?);
     let col = |name: &str| header.iter().position(|h| h == name).ok_or(format!("no column {name}"));
     let jobs_col = col("jobs").ok();
-    let share_col = col("encode_share").ok();
+    // Before `--jobs` the stored share was (encode + write) / wall: compute those again.
+    let share_col = jobs_col.and(col("encode_share").ok());
     let names = [
         "set",
         "map",

@@ -150,9 +150,10 @@ impl Outcome {
     /// external solver's DIMACS writing inside its call). Not over the wall time: under
     /// `--jobs` one Delta's encoding overlaps another's solving, so the iterations' times
     /// add up to more than the wall time.
+    /// A row read back from a CSV returns the share the CSV stored.
     pub fn encode_share(&self) -> Option<f64> {
-        if self.stored_share.is_some() {
-            return self.stored_share;
+        if let Some(share) = self.stored_share {
+            return Some(share);
         }
         let building = self.encode() + self.write;
         let work = self.encode() + self.solve().max(self.write);
