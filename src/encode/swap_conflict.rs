@@ -20,23 +20,28 @@ type Move = (usize, i32, i32);
 
 pub(super) fn encode(nodes: &Nodes<'_>, shared: &Shared, cnf: &mut Cnf) {
     let n = nodes.graph.num_vertices();
-    // Each vertex's run of nodes in `now` and `next`, set for the vertices listed.
+    // Each vertex's run of nodes in `now` and `next`, set for the vertices listed; layer
+    // t + 1's runs become layer t's at the next step instead of being found again.
     let (mut in_now, mut in_next) = (vec![(0, 0); n], vec![(0, 0); n]);
     let (mut up, mut down) = (Vec::new(), Vec::new());
+    runs(shared.layer(0), &mut in_now, true);
     for t in 0..nodes.mu {
         // A swap over {u, v} needs other agents at u and at v in layers t and t + 1, so
         // both ends are shared; edges with an unshared end add nothing.
         let (now, next) = (shared.layer(t), shared.layer(t + 1));
-        runs(now, &mut in_now, true);
         runs(next, &mut in_next, true);
         // An MDD moves u -> v exactly when it has nodes (u, t) and (v, t + 1) of an edge,
         // so the movers are the agents both runs share; edges come in (u, v) order.
         for here in now.chunk_by(|x, y| x.0 == y.0) {
             let u = here[0].0;
+            // Nobody at u in layer t + 1: nobody moves v -> u, so no edge of u has a pair.
             let back = run(next, &in_next, u);
+            if back.is_empty() {
+                continue;
+            }
             for &v in nodes.graph.neighbors(u).iter().filter(|&&v| v > u) {
                 let there = run(now, &in_now, v);
-                if there.is_empty() || back.is_empty() {
+                if there.is_empty() {
                     continue;
                 }
                 // Without moves one way there is no pair: skip the other way.
@@ -48,7 +53,7 @@ pub(super) fn encode(nodes: &Nodes<'_>, shared: &Shared, cnf: &mut Cnf) {
             }
         }
         runs(now, &mut in_now, false);
-        runs(next, &mut in_next, false);
+        std::mem::swap(&mut in_now, &mut in_next);
     }
 }
 
