@@ -16,7 +16,8 @@ use std::time::Duration;
 
 /// Find a plan for a MAPF instance with the MDD-SAT family and a SAT solver.
 ///
-/// The default engine plans groups of agents, merges two when their plans collide,
+/// The default engine (with the embedded solvers; solver processes get the classic loop)
+/// plans groups of agents, merges two when their plans collide,
 /// and solves each group's F(mu0 + Delta, Delta') on one incremental solver, adding
 /// clauses (wider MDDs, the conflicts its plans had) instead of building new formulas,
 /// from a lower bound up; its Deltas are per group (docs/engine.md). --engine classic
@@ -72,8 +73,9 @@ struct Args {
     jobs: Option<u16>,
     /// The search: default (independence detection, incremental solving, lazy widening
     /// and conflicts, a lower bound first; docs/engine.md) or classic (the paper's loop,
-    /// a new formula per Delta; --export always uses it). The default engine shapes its
-    /// formulas with --model, --amo and --cardinality, not --one-position or --max-clauses.
+    /// a new formula per Delta; --export and solver processes always use it: the default
+    /// engine needs an embedded solver). The default engine shapes its formulas with
+    /// --model, --amo and --cardinality, not --one-position or --max-clauses.
     #[arg(long, value_enum, default_value_t = Engine::Default, help_heading = "Engine")]
     engine: Engine,
     /// Default engine: a fresh solver for every call instead of one per group.
@@ -83,8 +85,7 @@ struct Args {
     #[arg(long, help_heading = "Engine")]
     no_independence: bool,
     /// Default engine: every conflict clause from the start, for every algorithm (the
-    /// default for optimal and makespan; bounded and unbounded add them only where a plan
-    /// collided).
+    /// default but for bounded, which adds them only where a plan collided).
     #[arg(long, help_heading = "Engine")]
     no_lazy_conflicts: bool,
     /// Default engine: conflict clauses only where a plan collided, for every algorithm.

@@ -93,15 +93,15 @@ fn certified_with_cadical() {
     certified_with("cadical", "2");
 }
 
-/// The default engine's own answers are under assumptions and per group: under
-/// --certify it adds one refutation, the classic formula at the bound minus one (Delta 4
-/// for K = 50's bound 1118), and only that one is checked.
+/// The default engine runs in process only, so its one refutation comes from the one
+/// embedded solver that writes proofs.
+#[cfg(feature = "cadical")]
 #[test]
 fn the_default_engine_certifies_one_refutation() {
-    if !require_solver("kissat") || !require_solver("rate") {
+    if !require_solver("rate") {
         return;
     }
-    let d = certify("kissat", "50", &[]);
+    let d = certify("embedded-cadical", "50", &[]);
     assert_eq!(d.code, 0, "{}", d.stderr);
     let plan = d.plan.unwrap();
     assert_eq!((plan["certified"].clone(), plan["lower_bound"].clone()), (true.into(), 1118.into()));
@@ -115,22 +115,73 @@ fn the_default_engine_certifies_one_refutation() {
     validates(&plan, "50");
 }
 
-/// A bound the refutation has no time for is said to be uncertified, with the reason.
+/// A solver process gets the classic loop under `--engine default` too: every UNSAT
+/// answer is certified, none of the engine's iterations appear.
 #[test]
-fn a_refutation_out_of_time_is_not_certified() {
+fn a_solver_process_certifies_every_unsat_iteration_of_the_classic_loop() {
     if !require_solver("kissat") || !require_solver("rate") {
         return;
     }
-    let d = certify("sh fixtures/certify/slow.sh {} {proof}", "20", &["--timeout", "15"]);
-    assert_eq!(d.code, 5, "{}", d.stderr);
-    let plan = d.plan.expect("the plan is still written");
-    assert_eq!((plan["certified"].clone(), plan["sum_of_costs"].clone()), (false.into(), 474.into()));
-    assert!(checked(&plan).is_empty(), "{plan}");
-    assert!(
-        d.stderr.contains("lower bound 474 NOT certified:\n  no refutation of a cost below 474: "),
-        "{}",
-        d.stderr
-    );
+    let d = certify("kissat", "50", &["--engine", "default"]);
+    assert_eq!(d.code, 0, "{}", d.stderr);
+    let plan = d.plan.unwrap();
+    assert_eq!((plan["certified"].clone(), plan["lower_bound"].clone()), (true.into(), 1118.into()));
+    assert_eq!(checked(&plan).len(), 5, "Delta 0..4");
+    assert!(plan["iterations"].as_array().unwrap().iter().all(|it| it.get("agents").is_none()), "{plan}");
+}
+
+/// A solver that reaches its time limit on every call.
+struct TimesOut;
+
+impl mapf_sat::Solve for TimesOut {
+    fn name(&self) -> String {
+        "times-out".into()
+    }
+
+    fn solve(
+        &mut self,
+        _: &mapf_sat::cnf::Cnf,
+        _: &[String],
+        _: &Limits,
+    ) -> Result<mapf_sat::Answer, mapf_sat::SolverError> {
+        Err(mapf_sat::SolverError::Timeout { solver: self.name(), limit: std::time::Duration::from_secs(1) })
+    }
+}
+
+/// A bound the refutation has no time for is said to be unproved, with the reason (the
+/// engine searches with the embedded solver; the refutation's solver times out).
+#[test]
+fn a_refutation_out_of_time_is_not_certified() {
+    let map = std::fs::read_to_string("fixtures/random-32-32-10.map").unwrap();
+    let scen = std::fs::read_to_string(SCEN).unwrap();
+    let instance = mapf_sat::instance::movingai::from_text(&map, "m.map", &scen, SCEN, Some(20)).unwrap();
+    let config = mapf_sat::search::Config {
+        algorithm: mapf_sat::algorithm::Algorithm::Optimal,
+        eps: mapf_sat::algorithm::Eps::ZERO,
+        model: mapf_sat::Model::Standard,
+        amo: Default::default(),
+        one_position: false,
+        cardinality: Default::default(),
+        timeout: None,
+        solver_timeout: None,
+        max_delta: None,
+        max_clauses: mapf_sat::encode::DEFAULT_MAX_CLAUSES,
+        jobs: 1,
+        command: vec!["test".into()],
+        refute: true,
+        engine: mapf_sat::search::Engine::Default,
+        techniques: Default::default(),
+        solver: "embedded".into(),
+    };
+    let outcome = mapf_sat::search::run(&instance, &config, &mut TimesOut, |_| {}).unwrap();
+    assert_eq!((outcome.sum_of_costs, outcome.lower_bound), (474, 474));
+    match outcome.proof {
+        mapf_sat::search::Proof::Missing(why) => {
+            assert!(why.starts_with("no refutation of a cost below 474: "), "{why}");
+            assert!(why.contains("times-out"), "{why}");
+        }
+        p => panic!("{p:?}"),
+    }
 }
 
 /// A solver double that damages its proofs after a correct UNSAT answer.

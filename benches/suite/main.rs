@@ -5,7 +5,7 @@
 //! success rate against the bound, sorted sums of costs; one of each per set).
 //!
 //! ```text
-//! cargo bench --bench suite -- [--full | --matrix default|full|ablation|ablation-wide|targets|hard|engine-ablation]
+//! cargo bench --bench suite -- [--full | --matrix default|full|ablation|ablation-wide|targets|hard|engine-ablation|lazy-conflicts]
 //!     [--timeout SECS] [--out DIR] [--filter STR]... [--scens N] [--repeat N] [--dry-run] [--no-sizes]
 //!     [--tracker FILE]
 //! cargo bench --bench suite -- --report target/bench/results.csv [--out DIR]
@@ -39,7 +39,7 @@ use std::time::Instant;
 /// Which rows to run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum MatrixName {
-    /// 20 to 25 minutes here (estimated): the dense set's first scen, short ladders, the large maps with few agents, the target rows; the embedded ladders with both engines.
+    /// 15 minutes here (one run, 585 rows): the dense set's first scen, short ladders, the large maps with few agents, the target rows; the embedded ladders with both engines.
     Default,
     /// The paper's sets: dense and large maps, --scens scens per map, every algorithm and solver.
     Full,
@@ -53,6 +53,8 @@ enum MatrixName {
     Hard,
     /// The default engine with each technique off, one at a time, on the hard rows' first scen.
     EngineAblation,
+    /// Bounded 1.05 and unbounded with and without lazy conflicts, on the hard rows' scens 1..=3.
+    LazyConflicts,
 }
 
 /// Runs a benchmark matrix of mapf-drive rows and writes results.csv, summary.md and SVG pictures.
@@ -172,6 +174,7 @@ fn plan(args: &Args, matrix_name: MatrixName) -> Vec<(Ladder, Vec<usize>)> {
         MatrixName::Targets => matrix::target_ladders(),
         MatrixName::Hard => matrix::hard_matrix(),
         MatrixName::EngineAblation => matrix::engine_ablation_matrix(),
+        MatrixName::LazyConflicts => matrix::lazy_conflicts_matrix(),
     };
     let keep = |id: &str| {
         let padded = format!(" {id} ");
@@ -382,7 +385,8 @@ fn main() -> ExitCode {
     let hard = section("Hard instances (issue 11)", report::hard_table(&records));
     let ablation = section("Encoding choices", report::encoding_ablation(&records));
     let engine_ablation = section("Engine techniques", report::engine_ablation(&records));
-    let ablation = format!("{engines}{hard}{ablation}{engine_ablation}");
+    let lazy = section("Lazy conflicts (bounded and unbounded)", report::lazy_conflicts(&records));
+    let ablation = format!("{engines}{hard}{ablation}{engine_ablation}{lazy}");
     let checks = if problems.is_empty() {
         "All plans valid; no lower bound above a cost; optimal rows agree.\n".to_owned()
     } else {

@@ -228,8 +228,8 @@ pub struct Ladder {
     pub ks: Vec<usize>,
     /// Run every rung even after a failure (the ablation rows are independent).
     pub keep_going: bool,
-    /// Which report the rows belong to: `dense`, `large`, `targets`, `ablation`, `hard`
-    /// or `engine-ablation`. The pictures use `dense`, `large` and `hard`.
+    /// Which report the rows belong to: `dense`, `large`, `targets`, `ablation`, `hard`,
+    /// `engine-ablation` or `lazy-conflicts`. The pictures use `dense`, `large` and `hard`.
     pub set: &'static str,
 }
 
@@ -269,7 +269,7 @@ fn fixed(config: Config, map: &'static str, scen: usize, ks: Vec<usize>, set: &'
     Ladder { keep_going: true, set, ..ladder(config, map, scen, ks) }
 }
 
-/// The default matrix (20 to 25 minutes here, estimated): the dense set's first scen
+/// The default matrix (15 minutes here, one run): the dense set's first scen
 /// with ladders that stop short of the 60 s wall, the six algorithms with the embedded solver and
 /// optimal, 1.1-bounded and unbounded with kissat and cadical; the large maps' first
 /// scen with few agents (embedded); and the rows the targets name. Every embedded
@@ -428,6 +428,27 @@ pub fn hard_matrix() -> Vec<Ladder> {
                 for engine in ENGINES {
                     let config = Config::new(algo, "embedded").on(engine);
                     out.push(fixed(config, map, s, vec![k], "hard"));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The scens of each hard row in the lazy-conflicts matrix: `-random-1` to `-random-3`.
+pub const LAZY_SCENS: usize = 3;
+
+/// Bounded 1.05 and unbounded, the default engine (lazy conflicts) and with
+/// `--no-lazy-conflicts`, embedded, on the [`HARD`] rows' first [`LAZY_SCENS`] scens:
+/// the rows that choose lazy conflicts' default for those two algorithms.
+pub fn lazy_conflicts_matrix() -> Vec<Ladder> {
+    let mut out = Vec::new();
+    for algo in [Algo::Bounded("0.05"), Algo::Unbounded] {
+        let base = Config::new(algo, "embedded");
+        for config in [base, Config { technique: Some("no-lazy-conflicts"), ..base }] {
+            for s in 1..=LAZY_SCENS {
+                for (map, k) in HARD {
+                    out.push(fixed(config, map, s, vec![k], "lazy-conflicts"));
                 }
             }
         }

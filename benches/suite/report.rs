@@ -244,7 +244,10 @@ pub fn from_csv(text: &str) -> Result<Vec<Record>, String> {
             tracker: None,
         };
         out.push(Record {
-            set: intern(get(0), &["dense", "large", "targets", "ablation", "hard", "engine-ablation"]),
+            set: intern(
+                get(0),
+                &["dense", "large", "targets", "ablation", "hard", "engine-ablation", "lazy-conflicts"],
+            ),
             config,
             map: intern(get(1), &[]),
             scen: get(2).to_owned(),
@@ -406,7 +409,7 @@ pub fn targets_table(records: &[Record]) -> String {
         let rows: Vec<&Record> = records
             .iter()
             .filter(|r| r.scen == p.scen && r.k == p.k && r.config.algo == p.algo && r.config.default_flags())
-            .filter(|r| !matches!(r.set, "ablation" | "engine-ablation"))
+            .filter(|r| !matches!(r.set, "ablation" | "engine-ablation" | "lazy-conflicts"))
             .collect();
         // The default --jobs first; other --jobs only for times (the formulas and the
         // plan are the same).
@@ -541,6 +544,29 @@ pub fn engine_ablation(records: &[Record]) -> String {
          or for lazy conflicts, which optimal runs without, on; ratio to `{}`, the default; optimal):\n\n{time}",
         variant(&default)
     )
+}
+
+/// Returns the lazy-conflicts matrix's tables (empty without its rows): per algorithm,
+/// the default engine (lazy conflicts) and `--no-lazy-conflicts`, wall seconds and
+/// ratios to the default.
+pub fn lazy_conflicts(records: &[Record]) -> String {
+    let mut out = String::new();
+    for algo in [Algo::Bounded("0.05"), Algo::Unbounded] {
+        let rows: Vec<&Record> =
+            records.iter().filter(|r| r.set == "lazy-conflicts" && r.config.algo == algo).collect();
+        if rows.is_empty() {
+            continue;
+        }
+        let default = Config::new(algo, "embedded");
+        let (time, _) = ablation_tables(&rows, &default, 0.1);
+        let _ = write!(
+            out,
+            "Wall seconds, {}, with and without lazy conflicts (ratio to `{}`, the default):\n\n{time}\n",
+            algo.label(),
+            variant(&default)
+        );
+    }
+    out
 }
 
 /// Returns the tables of an ablation's `rows` against `default`: wall times with their

@@ -158,7 +158,10 @@ pub enum Event<'a> {
 
 /// Runs the search on `instance` with the engine of `config`, reporting each step to
 /// `progress`. The classic loop solves with `solver`; the default engine makes its
-/// solvers from `config.solver`.
+/// solvers from `config.solver`, which must be in process
+/// ([`crate::solver::in_process`]): with a solver process, whose calls keep nothing and
+/// cost a process and a whole formula each, the default engine is the classic loop
+/// (the engine's many small calls measured slower there: docs/engine.md).
 ///
 /// # Errors
 /// [`Error::Unsolvable`] for an unreachable goal; [`Error::Limit`] when a time or Delta
@@ -170,7 +173,11 @@ pub fn run(
     mut progress: impl FnMut(Event<'_>),
 ) -> Result<Outcome> {
     let dist = Distances::new(instance)?;
-    match config.engine {
+    let engine = match config.engine {
+        Engine::Default if !crate::solver::in_process(&config.solver) => Engine::Classic,
+        e => e,
+    };
+    match engine {
         Engine::Classic => classic::run(instance, config, &dist, solver, &mut progress),
         Engine::Default if config.refute => {
             let started = std::time::Instant::now();
@@ -227,7 +234,7 @@ fn refute(
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, clap::ValueEnum)]
 pub enum Engine {
     /// Independence detection, incremental solving, lazy widening and conflicts, and
-    /// a lower bound first (docs/engine.md).
+    /// a lower bound first (docs/engine.md); with a solver process, the classic loop.
     #[default]
     Default,
     /// The paper's loop: one new formula per Delta, for any solver.

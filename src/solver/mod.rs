@@ -246,6 +246,13 @@ pub const DEFAULT_SPEC: &str = "embedded";
 /// with the cargo feature `cadical`.
 pub const EMBEDDED_CADICAL: &str = "embedded-cadical";
 
+/// Returns whether a `--solver` value names a solver in this process (the embedded
+/// ones), which can keep what it learned from one call to the next.
+#[must_use]
+pub fn in_process(spec: &str) -> bool {
+    matches!(spec.trim(), DEFAULT_SPEC | EMBEDDED_CADICAL)
+}
+
 /// Returns the solver a `--solver` value names: `embedded`, a preset name (see
 /// [`PRESETS`]) or a command line, split on whitespace, in which `{}` stands for the
 /// formula's path; without `{}` the formula goes to the command's stdin. A command

@@ -57,9 +57,8 @@ pub struct Techniques {
     /// Independence detection (off: one group of all agents).
     pub independence: bool,
     /// Conflict clauses only where a plan collided (`Some(false)`: all of them from the
-    /// start). `None` chooses by algorithm: lazy for bounded and unbounded, all at once
-    /// for optimal and makespan, where the matrix measured repeated calls to cost more than
-    /// the clauses (docs/engine.md).
+    /// start). `None` chooses by algorithm: lazy for bounded, all at once for the others,
+    /// as the suite measured them faster (docs/engine.md).
     pub lazy_conflicts: Option<bool>,
     /// Agents widened only when their model wants it (off: every agent at Delta).
     pub lazy_widening: bool,
@@ -157,30 +156,15 @@ impl<'a> Context<'a> {
         self.config.timeout.is_some_and(|t| self.started.elapsed() >= t)
     }
 
-    /// Returns the techniques in force: a solver process keeps nothing between calls,
-    /// so for one every Delta is one whole formula, as in the paper's loop (independence
-    /// detection and the lower bound still apply).
     fn techniques(&self) -> Techniques {
-        let t = self.config.techniques;
-        let in_process = matches!(
-            self.config.solver.trim(),
-            crate::solver::DEFAULT_SPEC | crate::solver::EMBEDDED_CADICAL
-        );
-        if in_process {
-            t
-        } else {
-            Techniques { incremental: false, lazy_conflicts: Some(false), lazy_widening: false, ..t }
-        }
+        self.config.techniques
     }
 
     fn style(&self) -> Style {
         let c = self.config;
         Style {
             model: c.model,
-            lazy: self
-                .techniques()
-                .lazy_conflicts
-                .unwrap_or(matches!(c.algorithm, Algorithm::Bounded | Algorithm::Unbounded)),
+            lazy: self.techniques().lazy_conflicts.unwrap_or(c.algorithm == Algorithm::Bounded),
             amo: c.amo,
             cardinality: c.cardinality.unwrap_or(Cardinality::Totalizer),
             counted: matches!(c.algorithm, Algorithm::Optimal | Algorithm::Bounded),
