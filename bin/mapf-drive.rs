@@ -35,8 +35,9 @@ use std::time::Duration;
 /// as competition-clean .cnf.xz benchmark files with a manifest and a family description
 /// (docs/export.md); it uses the classic loop. --certify checks DRAT refutations with an
 /// independent checker and says in the plan whether the lower bound is certified: of
-/// every UNSAT answer in the classic loop, of one classic formula at the bound minus one
-/// after the default engine (docs/certify.md).
+/// every UNSAT answer in the classic loop (so with every solver process), of one classic
+/// formula at the bound minus one after the default engine (with --solver
+/// embedded-cadical; docs/certify.md).
 ///
 /// Exit codes: 0 plan found, 1 no plan exists, 2 usage/input/I-O error, 3 solver
 /// failed, 4 limit reached (--timeout, --solver-timeout, --max-delta, --max-clauses; the
@@ -71,8 +72,8 @@ struct Args {
     /// machine]. The default engine solves one group at a time whatever N is.
     #[arg(long, short = 'j', value_name = "N", value_parser = clap::value_parser!(u16).range(1..=64))]
     jobs: Option<u16>,
-    /// The search: default (independence detection, incremental solving, lazy widening
-    /// and conflicts, a lower bound first; docs/engine.md) or classic (the paper's loop,
+    /// The search: default (independence detection, incremental solving, lazy widening,
+    /// lazy conflicts for bounded, a lower bound first; docs/engine.md) or classic (the paper's loop,
     /// a new formula per Delta; --export and solver processes always use it: the default
     /// engine needs an embedded solver). The default engine shapes its formulas with
     /// --model, --amo and --cardinality, not --one-position or --max-clauses.

@@ -103,7 +103,8 @@ pub struct FormulaArgs {
     #[arg(long)]
     pub one_position: bool,
     /// Cardinality encoding of the cost bound [default: seqcounter, the paper's, for
-    /// mapf-encode and --engine classic; the default engine's choice is in docs/engine.md].
+    /// mapf-encode, --engine classic and solver processes; the default engine's choice is
+    /// in docs/engine.md].
     #[arg(long, value_enum)]
     pub cardinality: Option<Cardinality>,
     /// Refuse, before building it, a formula that could have more clauses than this

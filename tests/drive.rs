@@ -179,15 +179,16 @@ fn every_preset_finds_the_optimum() {
             assert_eq!(num(&plan, "lower_bound"), 474, "{solver} {engine}");
             assert_eq!(plan["solver"], solver, "{solver} {engine}");
             validate(&instance, "standard", &plan);
-            if engine == "classic" {
+            let iterations = plan["iterations"].as_array().expect("iterations");
+            // The engine's iterations say how many agents they had; the classic loop's do not.
+            let engine_ran = iterations.iter().any(|i| i.get("agents").is_some());
+            // A solver process gets the classic loop under either engine.
+            assert_eq!(engine_ran, engine == "default" && program == "embedded", "{solver} {engine}");
+            if !engine_ran {
                 // Delta = 0 was UNSAT, Delta = 1 SAT: both answers came from this solver.
-                let answers: Vec<&str> = plan["iterations"]
-                    .as_array()
-                    .expect("iterations")
-                    .iter()
-                    .map(|i| i["answer"].as_str().unwrap_or(""))
-                    .collect();
-                assert_eq!(answers, ["UNSAT", "SAT"], "{solver}");
+                let answers: Vec<&str> =
+                    iterations.iter().map(|i| i["answer"].as_str().unwrap_or("")).collect();
+                assert_eq!(answers, ["UNSAT", "SAT"], "{solver} {engine}");
             }
         }
     }

@@ -360,6 +360,18 @@ fn chatty_solver_does_not_deadlock() {
     assert_model(&cnf, &solver.solve(&cnf, &[], &limit(60.0)).unwrap());
 }
 
+/// The default engine runs only these in process; every other spec is a solver process,
+/// which gets the classic loop.
+#[test]
+fn in_process_names_the_embedded_solvers() {
+    for spec in ["embedded", " embedded ", "embedded-cadical"] {
+        assert!(mapf_sat::solver::in_process(spec), "{spec}");
+    }
+    for spec in ["kissat", "cadical", "embedded --x", "sh fixtures/x.sh {}", ""] {
+        assert!(!mapf_sat::solver::in_process(spec), "{spec}");
+    }
+}
+
 #[test]
 fn spec_errors() {
     assert!(matches!(mapf_sat::from_spec("  "), Err(SolverError::EmptySpec)));

@@ -124,17 +124,20 @@ fn base_cardinality(engine: &str) -> Option<&'static str> {
 }
 
 impl Config {
-    /// Returns `algo` with `solver`, the default engine and the default encoding flags.
+    /// Returns `algo` with `solver`, the engine `mapf-drive` runs it with by default (the
+    /// default engine for the embedded solver, the classic loop for a solver process) and
+    /// the default encoding flags.
     pub fn new(algo: Algo, solver: &'static str) -> Config {
+        let engine = if solver == "embedded" { "default" } else { "classic" };
         Config {
             algo,
             solver,
-            cardinality: None,
+            cardinality: base_cardinality(engine),
             amo: "by-size",
             one_position: false,
             jobs: DEFAULT_JOBS,
             model: "standard",
-            engine: "default",
+            engine,
             technique: None,
         }
     }
@@ -271,8 +274,9 @@ fn fixed(config: Config, map: &'static str, scen: usize, ks: Vec<usize>, set: &'
 
 /// The default matrix (15 minutes here, one run): the dense set's first scen
 /// with ladders that stop short of the 60 s wall, the six algorithms with the embedded solver and
-/// optimal, 1.1-bounded and unbounded with kissat and cadical; the large maps' first
-/// scen with few agents (embedded); and the rows the targets name. Every embedded
+/// optimal, 1.1-bounded and unbounded with kissat and cadical (the classic loop, which
+/// solver processes run); the large maps' first scen with few agents (embedded); and the
+/// rows the targets name. Every embedded
 /// ladder of the dense and large sets also runs with `--engine classic`, the paper's
 /// loop this matrix measured before the default engine: issue 11's no-regression check
 /// compares the two in one run.
@@ -293,7 +297,8 @@ pub fn default_matrix() -> Vec<Ladder> {
         if config.solver != "embedded" && !three {
             continue;
         }
-        let engines: &[&'static str] = if config.solver == "embedded" { &ENGINES } else { &ENGINES[..1] };
+        // A solver process runs the classic loop under either engine: one row of it.
+        let engines: &[&'static str] = if config.solver == "embedded" { &ENGINES } else { &ENGINES[1..] };
         for &engine in engines {
             let config = config.on(engine);
             for (map, ks) in &dense {
@@ -438,14 +443,15 @@ pub fn hard_matrix() -> Vec<Ladder> {
 /// The scens of each hard row in the lazy-conflicts matrix: `-random-1` to `-random-3`.
 pub const LAZY_SCENS: usize = 3;
 
-/// Bounded 1.05 and unbounded, the default engine (lazy conflicts) and with
+/// Bounded 1.05 and unbounded, the default engine with `--lazy-conflicts` and with
 /// `--no-lazy-conflicts`, embedded, on the [`HARD`] rows' first [`LAZY_SCENS`] scens:
-/// the rows that choose lazy conflicts' default for those two algorithms.
+/// the rows that chose lazy conflicts' default for those two algorithms.
 pub fn lazy_conflicts_matrix() -> Vec<Ladder> {
     let mut out = Vec::new();
     for algo in [Algo::Bounded("0.05"), Algo::Unbounded] {
         let base = Config::new(algo, "embedded");
-        for config in [base, Config { technique: Some("no-lazy-conflicts"), ..base }] {
+        for technique in ["lazy-conflicts", "no-lazy-conflicts"] {
+            let config = Config { technique: Some(technique), ..base };
             for s in 1..=LAZY_SCENS {
                 for (map, k) in HARD {
                     out.push(fixed(config, map, s, vec![k], "lazy-conflicts"));

@@ -547,8 +547,7 @@ pub fn engine_ablation(records: &[Record]) -> String {
 }
 
 /// Returns the lazy-conflicts matrix's tables (empty without its rows): per algorithm,
-/// the default engine (lazy conflicts) and `--no-lazy-conflicts`, wall seconds and
-/// ratios to the default.
+/// `--lazy-conflicts` and `--no-lazy-conflicts`, wall seconds and ratios to lazy.
 pub fn lazy_conflicts(records: &[Record]) -> String {
     let mut out = String::new();
     for algo in [Algo::Bounded("0.05"), Algo::Unbounded] {
@@ -557,13 +556,13 @@ pub fn lazy_conflicts(records: &[Record]) -> String {
         if rows.is_empty() {
             continue;
         }
-        let default = Config::new(algo, "embedded");
-        let (time, _) = ablation_tables(&rows, &default, 0.1);
+        let lazy = Config { technique: Some("lazy-conflicts"), ..Config::new(algo, "embedded") };
+        let (time, _) = ablation_tables(&rows, &lazy, 0.1);
         let _ = write!(
             out,
-            "Wall seconds, {}, with and without lazy conflicts (ratio to `{}`, the default):\n\n{time}\n",
+            "Wall seconds, {}, with and without lazy conflicts (ratio to `{}`):\n\n{time}\n",
             algo.label(),
-            variant(&default)
+            variant(&lazy)
         );
     }
     out

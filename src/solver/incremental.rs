@@ -4,7 +4,8 @@
 //! `--solver` value: batsat (the embedded default) and CaDiCaL (feature `cadical`) in
 //! process, and any other solver through [`Replay`], which hands the whole formula,
 //! assumptions as unit clauses, to a fresh call each time (a solver process keeps
-//! nothing between calls).
+//! nothing between calls). The search engine runs in process only (solver processes get
+//! the classic loop, `search::run`); it uses [`Replay`] for `--no-incremental`.
 //!
 //! # Guarantees
 //! [`solve`] checks every model against every clause of the formula and every

@@ -308,7 +308,7 @@ impl<'a> Group<'a> {
         let Sat { formula, solver } = self.sat(ctx)?;
         loop {
             let t0 = Instant::now();
-            if !ctx.techniques().lazy_widening {
+            if !ctx.config.techniques.lazy_widening {
                 for (a, &cap) in caps.iter().enumerate() {
                     formula.widen(a, cap);
                 }

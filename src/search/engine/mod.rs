@@ -9,8 +9,9 @@
 //! - **Incremental solving**: a group keeps one solver for its whole life (Deltas,
 //!   widening, conflicts, merges); its formula (`formula.rs`) only grows.
 //! - **Lazy widening** and **lazy conflicts**: a group's agents start at the shortest
-//!   paths and only the agents whose models want more room get it, and conflict
-//!   clauses are written only where a model's plan collided (`group.rs`).
+//!   paths and only the agents whose models want more room get it, and (bounded, by
+//!   default) conflict clauses are written only where a model's plan collided
+//!   (`group.rs`).
 //! - **A lower bound before the first formula** (`bound.rs`): merged groups start at
 //!   the sum of their parts' bounds, and with one group of all agents
 //!   (`--no-independence`) pairs of agents whose shortest paths may collide add their
@@ -156,15 +157,11 @@ impl<'a> Context<'a> {
         self.config.timeout.is_some_and(|t| self.started.elapsed() >= t)
     }
 
-    fn techniques(&self) -> Techniques {
-        self.config.techniques
-    }
-
     fn style(&self) -> Style {
         let c = self.config;
         Style {
             model: c.model,
-            lazy: self.techniques().lazy_conflicts.unwrap_or(c.algorithm == Algorithm::Bounded),
+            lazy: self.config.techniques.lazy_conflicts.unwrap_or(c.algorithm == Algorithm::Bounded),
             amo: c.amo,
             cardinality: c.cardinality.unwrap_or(Cardinality::Totalizer),
             counted: matches!(c.algorithm, Algorithm::Optimal | Algorithm::Bounded),
@@ -173,7 +170,7 @@ impl<'a> Context<'a> {
 
     fn solver(&self) -> Result<Box<dyn Incremental>> {
         let spec = self.config.solver.as_str();
-        let made = if self.techniques().incremental {
+        let made = if self.config.techniques.incremental {
             crate::solver::incremental::incremental(spec)
         } else {
             crate::solver::from_spec(spec)
