@@ -13,7 +13,10 @@
 //! too). On Linux the child also gets SIGTERM if the calling thread dies first
 //! (`PR_SET_PDEATHSIG`), so a killed `mapf-drive` leaves no solver running. A memory
 //! limit is the child's address-space limit (`RLIMIT_AS`, set between fork and exec),
-//! which its own children inherit one by one.
+//! which its own children inherit one by one. With one, the child also gets
+//! `MALLOC_ARENA_MAX=2` unless the environment sets it: glibc reserves 64 MiB of address
+//! space per thread's malloc arena, so a two-thread `mapf-drive` using 22 MiB failed a
+//! 100 MiB cap about one run in three.
 //!
 //! Not handled: a grandchild that leaves the group (`setsid`) and keeps the pipes open
 //! makes the readers wait for it.
@@ -194,6 +197,9 @@ pub(crate) fn run(job: &Job<'_>) -> Result<Finished, SolverError> {
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .process_group(0);
+    if job.memory.is_some() && std::env::var_os("MALLOC_ARENA_MAX").is_none() {
+        command.env("MALLOC_ARENA_MAX", "2");
+    }
     #[cfg(target_os = "linux")]
     {
         // SAFETY: getpid has no preconditions; the closure runs between fork and exec
