@@ -341,7 +341,9 @@ fn crashes_hangs_and_memory_blow_ups_are_rows() {
     assert_eq!(rows[0].outcome.status().word(), "solved", "{rows:?}");
     let memory = &rows[1].outcome;
     assert_eq!((memory.status().word(), memory.limit.as_str()), ("limit", "memory"), "{memory:?}");
-    assert!(memory.message.contains("memory allocation of"), "{memory:?}");
+    // Which allocation fails varies (the heap's, a new thread's signal stack): the row
+    // says the limit and quotes it.
+    assert!(memory.message.starts_with("out of memory at --memory 100 MiB: "), "{memory:?}");
 }
 
 #[test]
