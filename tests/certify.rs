@@ -156,22 +156,10 @@ fn a_refutation_out_of_time_is_not_certified() {
     let scen = std::fs::read_to_string(SCEN).unwrap();
     let instance = mapf_sat::instance::movingai::from_text(&map, "m.map", &scen, SCEN, Some(20)).unwrap();
     let config = mapf_sat::search::Config {
-        algorithm: mapf_sat::algorithm::Algorithm::Optimal,
-        eps: mapf_sat::algorithm::Eps::ZERO,
-        model: mapf_sat::Model::Standard,
-        amo: Default::default(),
-        one_position: false,
-        cardinality: Default::default(),
-        timeout: None,
-        solver_timeout: None,
-        max_delta: None,
-        max_clauses: mapf_sat::encode::DEFAULT_MAX_CLAUSES,
         jobs: 1,
-        command: vec!["test".into()],
         refute: true,
         engine: mapf_sat::search::Engine::Default,
-        techniques: Default::default(),
-        solver: "embedded".into(),
+        ..crate::drive::config(mapf_sat::algorithm::Algorithm::Optimal, mapf_sat::Model::Standard, None)
     };
     let outcome = mapf_sat::search::run(&instance, &config, &mut TimesOut, |_| {}).unwrap();
     assert_eq!((outcome.sum_of_costs, outcome.lower_bound), (474, 474));

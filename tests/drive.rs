@@ -104,7 +104,7 @@ fn jobs_give_the_plan_of_one_at_a_time() {
 }
 
 /// Returns a library search configuration with the default encodings and two jobs.
-fn config(algorithm: Algorithm, model: Model, max_delta: Option<u32>) -> Config {
+pub fn config(algorithm: Algorithm, model: Model, max_delta: Option<u32>) -> Config {
     Config {
         algorithm,
         eps: Eps::ZERO,
