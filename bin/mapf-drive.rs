@@ -102,6 +102,14 @@ struct Args {
     output: OutputArgs,
     #[command(flatten)]
     format: PlanFormatArgs,
+    /// Keep improving the plan until --timeout or a proven optimum, whatever the
+    /// algorithm would stop at: the constructive planner's first plan, made cheaper by
+    /// neighbourhood search (A* and optimal SAT repairs), against the lower bound the SAT
+    /// search keeps raising; writes the best plan with its proven lower bound (a limit
+    /// result, exit 4, when the optimum is not proven in time). --jobs N runs N - 1
+    /// planner threads beside the SAT search.
+    #[arg(long)]
+    anytime: bool,
     /// No progress lines on stderr.
     #[arg(long, short = 'q')]
     quiet: bool,
@@ -157,6 +165,7 @@ fn run(args: &Args) -> Result<u8> {
         },
         solver: args.solver.clone(),
         refute: args.certify.certify,
+        anytime: args.anytime,
     };
     let quiet = args.quiet;
     let mut ticker = None;
@@ -180,6 +189,9 @@ fn run(args: &Args) -> Result<u8> {
         Event::Finished(it) => {
             ticker = None;
             eprintln!("{}", progress::line(it));
+        }
+        Event::Bounds { cost, lower, seconds } => {
+            eprintln!("{}", progress::bounds_line(cost, lower, seconds))
         }
     });
     drop(ticker);
@@ -219,6 +231,9 @@ fn run(args: &Args) -> Result<u8> {
         Ok(outcome) => outcome,
         // A limit still reports what was proved (and the best plan, if any), then exits 4.
         Err(mapf_sat::Error::Stopped(mut partial)) => {
+            // A signal stopped the search: what it found is still written (a second
+            // signal stops that), and the exit code is still the signal's.
+            mapf_sat::interrupt::acknowledge();
             let certified = args
                 .certify
                 .certify
@@ -277,6 +292,7 @@ fn summary(o: &search::Outcome) -> String {
             format!("ratio to lower bound {ratio:.4}, guaranteed sum of costs <= {bound}")
         }
         Guarantee::MakespanOptimal => "makespan proven optimal".to_owned(),
+        Guarantee::Valid => format!("ratio to lower bound {ratio:.4}"),
     };
     let bound = match o.guarantee {
         Guarantee::MakespanOptimal => format!("makespan lower bound {lb}"),

@@ -105,6 +105,9 @@ impl Error {
             }
             Error::Batch(crate::batch::BatchError::Contradictions(_)) => exit::NO,
             Error::Unsolvable(_) | Error::InvalidPlan(_) => exit::NO,
+            Error::Stopped(partial) if partial.signal.is_some() => {
+                u8::try_from(128 + partial.signal.unwrap_or_default()).unwrap_or(exit::ERROR)
+            }
             Error::Limit(_) | Error::Stopped(_) => exit::LIMIT,
             Error::Interrupted(signal) => u8::try_from(128 + signal).unwrap_or(exit::ERROR),
             Error::Solver(SolverError::Interrupted { signal, .. }) => {

@@ -40,6 +40,15 @@ pub fn pending() -> Option<i32> {
     }
 }
 
+/// Clears the signal received, so that the result of the work it stopped can still be
+/// written (a second signal then stops that write); returns it.
+pub fn acknowledge() -> Option<i32> {
+    match SIGNAL.swap(0, Ordering::SeqCst) {
+        0 => None,
+        s => Some(s),
+    }
+}
+
 /// Returns the name of a signal number, for messages.
 #[must_use]
 pub fn name(signal: i32) -> &'static str {

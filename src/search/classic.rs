@@ -42,9 +42,10 @@ pub(super) fn run(
     config: &Config,
     dist: &Distances,
     solver: &mut dyn Solve,
+    stop: Cancel,
     progress: &mut dyn FnMut(Event<'_>),
 ) -> Result<Outcome> {
-    let search = Search { instance, config, dist, started: Instant::now() };
+    let search = Search { instance, config, dist, started: Instant::now(), stop };
     let forks: Option<Vec<_>> =
         if config.jobs > 1 { (0..config.jobs).map(|_| solver.fork()).collect() } else { None };
     let mut ledger = Ledger::default();
@@ -78,7 +79,7 @@ pub(super) fn refute(
     let algorithm =
         if config.algorithm == Algorithm::Makespan { Algorithm::Makespan } else { Algorithm::Optimal };
     let config = Config { algorithm, ..config.clone() };
-    let search = Search { instance, config: &config, dist, started };
+    let search = Search { instance, config: &config, dist, started, stop: Cancel::default() };
     search.may_start(delta)?;
     let solved =
         search.attempt(delta, solver, &Cancel::default(), &mut |delta, mu, variables, clauses| {
@@ -107,6 +108,8 @@ struct Search<'a> {
     config: &'a Config,
     dist: &'a Distances,
     started: Instant,
+    /// Raised when the run's incumbent made the rest of the search moot.
+    stop: Cancel,
 }
 
 /// A solved iteration: its record, and the paths of a SAT one.
@@ -164,10 +167,11 @@ impl Search<'_> {
         for delta in 0u32.. {
             ledger.lo = delta;
             self.may_start(delta)?;
-            let solved =
-                self.attempt(delta, solver, &Cancel::default(), &mut |delta, mu, variables, clauses| {
+            let solved = self
+                .attempt(delta, solver, &self.stop, &mut |delta, mu, variables, clauses| {
                     progress(Event::Solving { delta, mu, variables, clauses });
-                })?;
+                })
+                .map_err(|e| self.stopped(e))?;
             progress(Event::Finished(&solved.iteration));
             ledger.iterations.push(solved.iteration);
             if let Some(paths) = solved.paths {
@@ -199,6 +203,9 @@ impl Search<'_> {
             loop {
                 if let Some(signal) = crate::interrupt::pending() {
                     return Err(Error::Interrupted(signal));
+                }
+                if self.stop.is_raised() {
+                    return Err(self.stopped(Error::Limit(String::new())));
                 }
                 if let Some((delta, paths)) = sat.take_if(|(d, _)| *d == ledger.lo) {
                     return Ok(self.outcome(delta, paths, std::mem::take(&mut ledger.iterations)));
@@ -296,7 +303,20 @@ impl Search<'_> {
         if let Some(signal) = crate::interrupt::pending() {
             return Err(Error::Interrupted(signal));
         }
+        if self.stop.is_raised() {
+            return Err(self.stopped(Error::Limit(String::new())));
+        }
         Ok(())
+    }
+
+    /// Returns `e`, or a limit if the run's incumbent stopped the search (which also
+    /// cancels the solver call that `e` may come from).
+    fn stopped(&self, e: Error) -> Error {
+        if self.stop.is_raised() {
+            Error::Limit("the incumbent made the rest of the search moot".into())
+        } else {
+            e
+        }
     }
 
     /// Builds and solves F(mu0 + delta, Delta'), telling `encoded` the formula's
@@ -425,6 +445,7 @@ impl Search<'_> {
             iterations,
             engine: None,
             proof: super::Proof::From(0),
+            signal: None,
         }
     }
 }

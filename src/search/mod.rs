@@ -10,10 +10,18 @@
 //! Both keep the same guarantees: optimal plans are optimal, bounded ones within
 //! (1 + eps) of a proven lower bound, unbounded ones valid with a proven lower bound,
 //! makespan ones makespan-optimal; a limit ends the search with the lower bound proved
-//! so far ([`Partial`]), never with a wrong one.
+//! so far and the best plan found ([`Partial`]), never with a wrong bound.
+//!
+//! Beside either engine, [`anytime`] runs the constructive planner ([`lacam`]) and the
+//! neighbourhood search that improves its plan ([`engine`]'s repair), sharing an
+//! [`incumbent::Incumbent`] with the engine: the best plan and the best bound, and the
+//! rule that stops the run as soon as the pair meets the algorithm's promise.
 
+mod anytime;
 mod classic;
 pub mod engine;
+pub mod incumbent;
+pub mod lacam;
 pub mod progress;
 
 pub use engine::Techniques;
@@ -71,6 +79,9 @@ pub struct Config {
     /// classic loop's formula at L - 1 with the `solver` of [`run`], whose UNSAT answer
     /// proves L in one formula (what `--certify` checks; docs/certify.md).
     pub refute: bool,
+    /// Keep improving the plan until the time limit or a proven optimum, whatever the
+    /// algorithm would have stopped at (`--anytime`).
+    pub anytime: bool,
 }
 
 /// What a successful search found and proved.
@@ -122,6 +133,9 @@ pub enum Guarantee {
     AtMost(u64),
     /// Makespan is optimal; nothing is claimed about the sum of costs.
     MakespanOptimal,
+    /// A valid plan; nothing is claimed beyond the proven lower bound (a plan of the
+    /// constructive planner or the neighbourhood search, for unbounded).
+    Valid,
 }
 
 /// Returns the default of [`Config::jobs`]: 2, or 1 on a one-core machine. Not more:
@@ -154,47 +168,77 @@ pub enum Event<'a> {
     },
     /// An iteration is done.
     Finished(&'a Iteration),
+    /// The incumbent or the proven lower bound improved.
+    Bounds {
+        /// The incumbent's sum of costs (makespan, for makespan), if there is one.
+        cost: Option<u64>,
+        /// The proven lower bound.
+        lower: u64,
+        /// Seconds since the search started.
+        seconds: f64,
+    },
 }
 
 /// Runs the search on `instance` with the engine of `config`, reporting each step to
-/// `progress`. The classic loop solves with `solver`; the default engine makes its
-/// solvers from `config.solver`, which must be in process
-/// ([`crate::solver::in_process`]): with a solver process, whose calls keep nothing and
-/// cost a process and a whole formula each, the default engine is the classic loop
-/// (the engine's many small calls measured slower there: docs/engine.md).
+/// `progress` (from the search's threads, one at a time). The classic loop solves with
+/// `solver`; the default engine makes its solvers from `config.solver`, which must be
+/// in process ([`crate::solver::in_process`]): with a solver process, whose calls keep
+/// nothing and cost a process and a whole formula each, the default engine is the
+/// classic loop (the engine's many small calls measured slower there: docs/engine.md).
+/// Beside it the constructive planner and the neighbourhood search keep an incumbent
+/// ([`anytime`]), which ends the run early once it meets the algorithm's promise and
+/// is the best plan of a limit result.
 ///
 /// # Errors
-/// [`Error::Unsolvable`] for an unreachable goal; [`Error::Limit`] when a time or Delta
-/// limit is reached; [`Error::Solver`] for a failed solver call.
+/// [`Error::Unsolvable`] for an unreachable goal or an exhausted configuration space;
+/// [`Error::Stopped`] when a time or Delta limit or a signal stops the search;
+/// [`Error::Solver`] for a failed solver call.
 pub fn run(
     instance: &Instance,
     config: &Config,
     solver: &mut dyn Solve,
-    mut progress: impl FnMut(Event<'_>),
+    mut progress: impl FnMut(Event<'_>) + Send,
 ) -> Result<Outcome> {
     let dist = Distances::new(instance)?;
-    let engine = match config.engine {
-        Engine::Default if !crate::solver::in_process(&config.solver) => Engine::Classic,
-        e => e,
-    };
-    match engine {
-        Engine::Classic => classic::run(instance, config, &dist, solver, &mut progress),
+    anytime::run(instance, config, &dist, solver, &mut progress)
+}
+
+/// Runs the engine of `config` alone (the SAT side of [`anytime`]), with `incumbent`
+/// sharing its bounds and stopping it.
+fn sat_side(
+    instance: &Instance,
+    config: &Config,
+    dist: &Distances,
+    solver: &mut dyn Solve,
+    incumbent: &incumbent::Incumbent<'_>,
+    progress: &mut dyn FnMut(Event<'_>),
+) -> Result<Outcome> {
+    match engine_of(config) {
+        Engine::Classic => classic::run(instance, config, dist, solver, incumbent.cancel(), progress),
         Engine::Default if config.refute => {
             let started = std::time::Instant::now();
-            let mut outcome = engine::run(instance, &dist, config, &mut progress)?;
+            let mut outcome = engine::run(instance, dist, config, Some(incumbent), progress)?;
             outcome.proof = refute(
                 instance,
                 config,
-                &dist,
+                dist,
                 solver,
                 started,
                 outcome.lower_bound,
                 &mut outcome.iterations,
-                &mut progress,
+                progress,
             )?;
             Ok(outcome)
         }
-        Engine::Default => engine::run(instance, &dist, config, &mut progress),
+        Engine::Default => engine::run(instance, dist, config, Some(incumbent), progress),
+    }
+}
+
+/// Returns the engine that runs: the classic loop for a solver process.
+fn engine_of(config: &Config) -> Engine {
+    match config.engine {
+        Engine::Default if !crate::solver::in_process(&config.solver) => Engine::Classic,
+        e => e,
     }
 }
 
@@ -268,6 +312,8 @@ pub struct Partial {
     pub engine: Option<engine::Stats>,
     /// Which iterations prove the lower bound.
     pub proof: Proof,
+    /// The signal (SIGINT, SIGTERM, SIGHUP) that stopped the search, if one did.
+    pub signal: Option<i32>,
 }
 
 /// Returns a solver error as a limit (with the Delta it happened at, if one) or a failure.

@@ -26,6 +26,27 @@ pub fn line(it: &Iteration) -> String {
     }
 }
 
+/// Returns the line of an improved incumbent or bound: its cost, the bound, the gap
+/// (cost / bound - 1) and when.
+#[must_use]
+pub fn bounds_line(cost: Option<u64>, lower: u64, seconds: f64) -> String {
+    match cost {
+        Some(cost) => {
+            format!("incumbent {cost}  lower bound {lower}  gap {}  at {seconds:.3}s", gap(cost, lower))
+        }
+        None => format!("incumbent -  lower bound {lower}  at {seconds:.3}s"),
+    }
+}
+
+/// Returns cost / lower - 1 as a percentage ("-" for a zero bound).
+#[must_use]
+pub fn gap(cost: u64, lower: u64) -> String {
+    if lower == 0 {
+        return "-".into();
+    }
+    format!("{:.2}%", (cost as f64 / lower as f64 - 1.0) * 100.0)
+}
+
 /// A live "solving..." line that ticks until dropped; a no-op unless stderr is a terminal.
 pub struct Ticker {
     stop: Arc<AtomicBool>,

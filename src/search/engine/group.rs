@@ -253,6 +253,7 @@ impl<'a> Group<'a> {
                 None => {
                     self.delta = self.slack(ctx, delta, loose) + 1;
                     self.tight_failed = loose.is_none();
+                    ctx.publish_group(self.proven(ctx.config.algorithm));
                 }
             }
         }

@@ -22,9 +22,13 @@ mod collide;
 mod counter;
 mod formula;
 mod group;
+mod repair;
 mod reserve;
 mod single;
 
+pub(super) use repair::improve;
+
+use super::incumbent::Incumbent;
 use super::{costs, limit_or_failure, Config, Event, Guarantee, Outcome, Partial};
 use crate::algorithm::Algorithm;
 use crate::cardinality::Cardinality;
@@ -39,7 +43,7 @@ use collide::{collisions, Track};
 use formula::Style;
 use group::Group;
 use reserve::{Others, Reservations};
-use std::cell::RefCell;
+use std::cell::{Cell, RefCell};
 use std::collections::HashSet;
 use std::time::Instant;
 
@@ -103,6 +107,11 @@ pub(super) struct Context<'a> {
     stats: RefCell<Stats>,
     /// The pairs' optima the lower bound has found.
     pairs: RefCell<bound::PairCache>,
+    /// The run's incumbent, told every lower bound the groups prove, and whose cancel
+    /// flag ends the run once the rest of it is moot.
+    incumbent: Option<&'a Incumbent<'a>>,
+    /// The bound of every group but the one being solved (see [`Context::publish_group`]).
+    rest: Cell<u64>,
 }
 
 /// What an engine run did, for its summary line.
@@ -149,7 +158,27 @@ impl<'a> Context<'a> {
             iterations: RefCell::default(),
             stats: RefCell::default(),
             pairs: RefCell::default(),
+            incumbent: None,
+            rest: Cell::new(0),
         }
+    }
+
+    /// Tells the incumbent that the whole run's objective is at least `total`.
+    fn publish(&self, total: u64) {
+        if let Some(incumbent) = self.incumbent {
+            incumbent.raise(total);
+        }
+    }
+
+    /// Tells the incumbent that the group being solved has proved `proven`: with the
+    /// other groups' bounds ([`Context::rest`]) a bound on the whole run's objective.
+    fn publish_group(&self, proven: u64) {
+        let rest = self.rest.get();
+        self.publish(if self.config.algorithm == Algorithm::Makespan {
+            rest.max(proven)
+        } else {
+            rest + proven
+        });
     }
 
     /// Returns whether the run's time limit has passed.
@@ -187,6 +216,9 @@ impl<'a> Context<'a> {
         if let Some(signal) = crate::interrupt::pending() {
             return Err(Error::Interrupted(signal));
         }
+        if self.cancel.is_raised() {
+            return Err(Error::Limit("the incumbent made the rest of the search moot".into()));
+        }
         Ok(())
     }
 
@@ -205,6 +237,9 @@ impl<'a> Context<'a> {
     }
 
     fn failure(&self, e: SolverError) -> Error {
+        if self.cancel.is_raised() {
+            return Error::Limit("the incumbent made the rest of the search moot".into());
+        }
         limit_or_failure(e, None)
     }
 
@@ -235,6 +270,7 @@ pub(super) fn run(
     instance: &Instance,
     dist: &Distances,
     config: &Config,
+    incumbent: Option<&Incumbent<'_>>,
     progress: &mut dyn FnMut(Event<'_>),
 ) -> Result<Outcome> {
     let excess = formula::Excess::new(instance.agents.len());
@@ -244,11 +280,13 @@ pub(super) fn run(
         excess: &excess,
         config,
         started: Instant::now(),
-        cancel: Cancel::default(),
+        cancel: incumbent.map(Incumbent::cancel).unwrap_or_default(),
         progress: Some(RefCell::new(progress)),
         iterations: RefCell::new(Vec::new()),
         stats: RefCell::new(Stats::default()),
         pairs: RefCell::default(),
+        incumbent,
+        rest: Cell::new(0),
     };
     let mut search = Independence {
         groups: Vec::new(),
@@ -314,6 +352,7 @@ impl<'a> Independence<'a> {
             let mut group = Group::new(ctx, &all)?;
             if ctx.config.techniques.lower_bound {
                 start_at(ctx, &mut group, bound::pairwise(ctx, &all)?, Start::Pairs);
+                ctx.publish(group.proven(ctx.config.algorithm));
             }
             self.push(group);
             let eps = ctx.config.eps;
@@ -335,6 +374,7 @@ impl<'a> Independence<'a> {
             }
         }
         loop {
+            ctx.publish(self.bound(ctx));
             let Some((i, j)) = self.first_collision(ctx) else { return Ok(()) };
             let (si, sj) = (self.groups[i].0, self.groups[j].0);
             // The smaller group is cheaper to replan: around every other group first
@@ -494,6 +534,8 @@ impl<'a> Independence<'a> {
             left.min(eps.max_cost(lb) - lb)
         };
         // Kept even if solving fails, so that a limit still counts what it proved.
+        ctx.rest.set(rest_bound);
+        ctx.publish_group(a.proven(algorithm));
         let solved = a.solve(ctx, &spare);
         self.push(a);
         if let Some((serial, group)) = self.groups.last() {
@@ -570,6 +612,7 @@ impl<'a> Independence<'a> {
             iterations: ctx.iterations.borrow().clone(),
             engine: Some(self.stats(ctx)),
             proof: unproved(),
+            signal: None,
         }
     }
 }

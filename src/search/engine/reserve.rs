@@ -40,6 +40,14 @@ pub(super) struct Reservations {
     visits: FastMap<Vertex, Vec<Visit>>,
     /// Per vertex, when an agent arrives there for good, and its group.
     parked: FastMap<Vertex, (u32, usize)>,
+    /// Who is where on the way, by [`key`], for the point queries of a space-time
+    /// search ([`Reservations::at`]).
+    at: FastMap<u64, usize>,
+}
+
+/// The key of (t, v) in [`Reservations::at`].
+fn key(t: u32, v: Vertex) -> u64 {
+    (u64::from(t) << 32) | u64::from(v)
 }
 
 impl Reservations {
@@ -50,6 +58,7 @@ impl Reservations {
             for (t, &v) in path.iter().enumerate() {
                 let from = t.checked_sub(1).map(|s| path[s]).filter(|&u| u != v);
                 self.visits.entry(v).or_default().push(Visit { t: t as u32, owner, from });
+                self.at.insert(key(t as u32, v), owner);
             }
             self.parked.insert(end, (path.len() as u32 - 1, owner));
         }
@@ -59,9 +68,13 @@ impl Reservations {
     pub fn remove(&mut self, owner: usize, paths: &[Vec<Vertex>]) {
         for path in paths {
             let Some(&end) = path.last() else { continue };
-            for v in path {
+            for (t, v) in path.iter().enumerate() {
                 if let Some(list) = self.visits.get_mut(v) {
                     list.retain(|x| x.owner != owner);
+                }
+                let k = key(t as u32, *v);
+                if self.at.get(&k) == Some(&owner) {
+                    self.at.remove(&k);
                 }
             }
             if self.parked.get(&end).is_some_and(|p| p.1 == owner) {
@@ -83,5 +96,21 @@ impl Reservations {
             }
         }
         avoid
+    }
+
+    /// Returns the group at `v` at `t`, on its way or parked there.
+    pub fn at(&self, t: u32, v: Vertex) -> Option<usize> {
+        self.at.get(&key(t, v)).copied().or_else(|| self.parked.get(&v).filter(|p| p.0 <= t).map(|p| p.1))
+    }
+
+    /// Returns the groups whose plans visit `v`.
+    pub fn visitors(&self, v: Vertex) -> impl Iterator<Item = usize> + '_ {
+        self.visits.get(&v).into_iter().flatten().map(|x| x.owner)
+    }
+
+    /// Returns the last time any plan is at `v` on its way, and whether one parks there.
+    pub fn last_at(&self, v: Vertex) -> (Option<u32>, bool) {
+        let last = self.visits.get(&v).and_then(|list| list.iter().map(|x| x.t).max());
+        (last, self.parked.contains_key(&v))
     }
 }

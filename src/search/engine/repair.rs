@@ -1,0 +1,484 @@
+//! Neighbourhood repair: the large-neighbourhood search that makes a complete plan
+//! cheaper (MAPF-LNS, Li, Chen, Harabor, Stuckey and Koenig, IJCAI 2021), with a repair
+//! of its own: besides replanning a neighbourhood's agents one by one by space-time A*
+//! around everyone else (prioritized planning, the fast repair), a small neighbourhood
+//! is re-solved *optimally* around everyone else's paths by the engine's group formula
+//! (the same query independence detection's replans ask, [`Group::replan_avoiding`]),
+//! its cost bound lowered until UNSAT: the best repair there is.
+//!
+//! Neighbourhoods are chosen as MAPF-LNS does, by adaptive weights over three rules: an
+//! agent with a large delay and the agents in its way, the agents around an
+//! intersection, and agents at random. A repair is kept only if it is cheaper; every
+//! kept plan goes to the incumbent.
+
+use super::group::Group;
+use super::reserve::{Others, Reservations};
+use super::{formula, Context};
+use crate::algorithm::Algorithm;
+use crate::distances::Distances;
+use crate::error::{Error, Result};
+use crate::graph::Vertex;
+use crate::instance::Instance;
+use crate::model::Model;
+use crate::plan::path_cost;
+use crate::search::incumbent::Incumbent;
+use crate::search::Config;
+use crate::solver::{Cancel, SolverError};
+use std::cell::{Cell, RefCell};
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+use std::time::{Duration, Instant};
+
+/// Agents in a neighbourhood replanned by A*.
+const PP_SIZE: usize = 8;
+/// Agents in a neighbourhood re-solved by the formula.
+const SAT_SIZE: usize = 3;
+/// The widest cost window over the neighbourhood's distances a formula repair takes on
+/// (a wider one makes large MDDs for little gain; A* repairs it first).
+const SAT_ROOM: u64 = 24;
+/// One formula repair's solver calls end after this long (it then keeps what it has).
+const SAT_CALL: Duration = Duration::from_millis(250);
+/// Nodes one A* replan may expand before it gives up (long waits on a large map would
+/// otherwise fill the time-expanded graph).
+const ASTAR_NODES: usize = 200_000;
+/// How fast the neighbourhood rules' weights follow their recent gains.
+const REACTION: f64 = 0.1;
+
+/// Improves `incumbent`'s plan while `keep_going` says so; `halt` ends its solver calls.
+///
+/// # Errors
+/// A solver that cannot be made or fails (not a limit: a repair that runs out of time
+/// keeps what it has).
+pub fn improve(
+    instance: &Instance,
+    dist: &Distances,
+    config: &Config,
+    incumbent: &Incumbent<'_>,
+    halt: &Cancel,
+    keep_going: &dyn Fn() -> bool,
+    seed: u64,
+) -> Result<()> {
+    let Some(best) = incumbent.best() else { return Ok(()) };
+    let solver =
+        if crate::solver::in_process(&config.solver) { config.solver.clone() } else { "embedded".into() };
+    let sub = Config {
+        algorithm: Algorithm::Optimal,
+        timeout: None,
+        solver_timeout: Some(SAT_CALL),
+        max_delta: None,
+        solver,
+        ..config.clone()
+    };
+    let excess = formula::Excess::new(instance.agents.len());
+    let ctx = Context {
+        instance,
+        dist,
+        excess: &excess,
+        config: &sub,
+        started: Instant::now(),
+        cancel: halt.clone(),
+        progress: None,
+        iterations: RefCell::default(),
+        stats: RefCell::default(),
+        pairs: RefCell::default(),
+        incumbent: None,
+        rest: Cell::new(0),
+    };
+    let mut lns = Lns::new(&ctx, best.paths, seed);
+    // Prioritized planning of every agent at once often beats the constructive plan
+    // by far where the map is not crowded (MAPF-LNS2 starts from it): one try.
+    if keep_going() && lns.restart() {
+        incumbent.offer(&lns.paths);
+    }
+    while keep_going() {
+        if let Some(better) = incumbent.best().filter(|b| b.sum_of_costs < lns.cost) {
+            lns.adopt(better.paths);
+        }
+        if lns.step()? {
+            incumbent.offer(&lns.paths);
+        }
+    }
+    Ok(())
+}
+
+/// The neighbourhood rules.
+#[derive(Debug, Clone, Copy)]
+enum Rule {
+    /// A delayed agent and the agents in its way.
+    Blocked,
+    /// The agents around an intersection.
+    Intersection,
+    /// Agents at random.
+    Random,
+}
+
+const RULES: [Rule; 3] = [Rule::Blocked, Rule::Intersection, Rule::Random];
+
+/// The search's state: the plan, its reservations (owner: agent index) and the rules.
+struct Lns<'c, 'a> {
+    ctx: &'c Context<'a>,
+    paths: Vec<Vec<Vertex>>,
+    cost: u64,
+    reserved: Reservations,
+    rng: Rng,
+    weights: [f64; 3],
+    /// Vertices of degree three or more.
+    crossings: Vec<Vertex>,
+    /// Agents the blocked rule picked lately (it moves on to others).
+    tabu: rustc_hash::FxHashSet<usize>,
+    steps: u64,
+    /// Whether formula repairs are possible (the solver can be made) and worth trying.
+    sat: bool,
+}
+
+impl<'c, 'a> Lns<'c, 'a> {
+    fn new(ctx: &'c Context<'a>, paths: Vec<Vec<Vertex>>, seed: u64) -> Lns<'c, 'a> {
+        let graph = &ctx.instance.graph;
+        let crossings =
+            (0..graph.num_vertices() as Vertex).filter(|&v| graph.neighbors(v).len() >= 3).collect();
+        let mut lns = Lns {
+            ctx,
+            paths: Vec::new(),
+            cost: 0,
+            reserved: Reservations::default(),
+            rng: Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1),
+            weights: [1.0; 3],
+            crossings,
+            tabu: Default::default(),
+            steps: 0,
+            sat: ctx.instance.agents.len() >= 2,
+        };
+        lns.adopt(paths);
+        lns
+    }
+
+    /// Makes `paths` the plan.
+    fn adopt(&mut self, paths: Vec<Vec<Vertex>>) {
+        self.reserved = Reservations::default();
+        for (a, path) in paths.iter().enumerate() {
+            self.reserved.add(a, std::slice::from_ref(path));
+        }
+        self.cost = paths.iter().map(|p| path_cost(p)).sum();
+        self.paths = paths;
+    }
+
+    /// Replans every agent by A*, in order of distance, longest first; returns whether
+    /// the plan became cheaper.
+    fn restart(&mut self) -> bool {
+        let dist = self.ctx.dist;
+        let mut agents: Vec<usize> = (0..self.paths.len()).collect();
+        agents.sort_by_key(|&a| Reverse(dist.xi0_of(a)));
+        let old = self.cost;
+        for &a in &agents {
+            self.reserved.remove(a, std::slice::from_ref(&self.paths[a]));
+        }
+        match self.by_astar_in_order(&agents, old) {
+            Some(new) => {
+                for (&a, path) in agents.iter().zip(new) {
+                    self.reserved.add(a, std::slice::from_ref(&path));
+                    self.paths[a] = path;
+                }
+                self.cost = self.paths.iter().map(|p| path_cost(p)).sum();
+                true
+            }
+            None => {
+                for &a in &agents {
+                    self.reserved.add(a, std::slice::from_ref(&self.paths[a]));
+                }
+                false
+            }
+        }
+    }
+
+    /// Tries one neighbourhood; returns whether the plan became cheaper.
+    fn step(&mut self) -> Result<bool> {
+        self.steps += 1;
+        let n = self.paths.len();
+        // Every eighth step a formula repair of a few agents (one costs about as much
+        // as eight A* repairs, measured on random-32-32-10 with 150 agents).
+        let by_formula = self.sat && self.steps % 8 == 0;
+        let size = if by_formula { SAT_SIZE } else { PP_SIZE }.min(n);
+        let rule = self.pick_rule();
+        let agents = self.neighbourhood(RULES[rule], size);
+        if agents.is_empty() {
+            return Ok(false);
+        }
+        let old: u64 = agents.iter().map(|&a| path_cost(&self.paths[a])).sum();
+        for &a in &agents {
+            self.reserved.remove(a, std::slice::from_ref(&self.paths[a]));
+        }
+        let repaired = if by_formula && agents.len() >= 2 {
+            self.by_formula(&agents, old)?
+        } else {
+            self.by_astar(&agents, old)
+        };
+        let gain = match repaired {
+            Some(new) => {
+                let cost: u64 = new.iter().map(|p| path_cost(p)).sum();
+                for (&a, path) in agents.iter().zip(new) {
+                    self.reserved.add(a, std::slice::from_ref(&path));
+                    self.paths[a] = path;
+                }
+                self.cost = self.cost - old + cost;
+                old - cost
+            }
+            None => {
+                for &a in &agents {
+                    self.reserved.add(a, std::slice::from_ref(&self.paths[a]));
+                }
+                0
+            }
+        };
+        let w = &mut self.weights[rule];
+        *w = (1.0 - REACTION) * *w + REACTION * (gain as f64 / agents.len() as f64);
+        *w = w.max(0.01);
+        Ok(gain > 0)
+    }
+
+    fn pick_rule(&mut self) -> usize {
+        let total: f64 = self.weights.iter().sum();
+        let mut r = self.rng.unit() * total;
+        for (i, w) in self.weights.iter().enumerate() {
+            if r < *w {
+                return i;
+            }
+            r -= w;
+        }
+        RULES.len() - 1
+    }
+
+    /// Returns up to `size` agents chosen by `rule`.
+    fn neighbourhood(&mut self, rule: Rule, size: usize) -> Vec<usize> {
+        let n = self.paths.len();
+        let mut chosen: Vec<usize> = Vec::with_capacity(size);
+        let add = |a: usize, chosen: &mut Vec<usize>| {
+            if chosen.len() < size && !chosen.contains(&a) {
+                chosen.push(a);
+            }
+        };
+        match rule {
+            Rule::Blocked => {
+                let dist = self.ctx.dist;
+                let delay = |a: usize| path_cost(&self.paths[a]).saturating_sub(u64::from(dist.xi0_of(a)));
+                let pick = (0..n)
+                    .filter(|a| !self.tabu.contains(a) && delay(*a) > 0)
+                    .max_by_key(|&a| (delay(a), self.rng.next() % 1024));
+                let Some(a) = pick else {
+                    self.tabu.clear();
+                    return self.neighbourhood(Rule::Random, size);
+                };
+                self.tabu.insert(a);
+                if self.tabu.len() * 2 > n {
+                    self.tabu.clear();
+                }
+                add(a, &mut chosen);
+                // The agents on a shortest path of `a`, at about the times `a` would pass.
+                let (dg, graph) = (dist.to_goal(a), &self.ctx.instance.graph);
+                let mut v = self.ctx.instance.agents[a].start;
+                let mut t = 0u32;
+                while chosen.len() < size {
+                    for s in [t, t + 1] {
+                        if let Some(b) = self.reserved.at(s, v).filter(|&b| b != a) {
+                            add(b, &mut chosen);
+                        }
+                    }
+                    let next: Vec<Vertex> = graph
+                        .neighbors(v)
+                        .iter()
+                        .copied()
+                        .filter(|&u| dg[u as usize] < dg[v as usize])
+                        .collect();
+                    if next.is_empty() {
+                        break;
+                    }
+                    v = next[self.rng.below(next.len())];
+                    t += 1;
+                }
+            }
+            Rule::Intersection => {
+                if self.crossings.is_empty() {
+                    return self.neighbourhood(Rule::Random, size);
+                }
+                let v = self.crossings[self.rng.below(self.crossings.len())];
+                // Agents that pass the crossing or its neighbours, at random times of theirs.
+                let graph = &self.ctx.instance.graph;
+                let mut near: Vec<Vertex> = vec![v];
+                near.extend_from_slice(graph.neighbors(v));
+                let mut visitors: Vec<usize> = near.iter().flat_map(|&u| self.reserved.visitors(u)).collect();
+                visitors.sort_unstable();
+                visitors.dedup();
+                self.rng.shuffle(&mut visitors);
+                for b in visitors {
+                    add(b, &mut chosen);
+                }
+            }
+            Rule::Random => {}
+        }
+        while chosen.len() < size.min(n) {
+            let a = self.rng.below(n);
+            add(a, &mut chosen);
+        }
+        chosen
+    }
+
+    /// Replans `agents` one by one in random order, each by A* around the rest, for a
+    /// total below `old`; `None` (and the reservations as before) if that fails.
+    fn by_astar(&mut self, agents: &[usize], old: u64) -> Option<Vec<Vec<Vertex>>> {
+        let mut shuffled = agents.to_vec();
+        self.rng.shuffle(&mut shuffled);
+        let new = self.by_astar_in_order(&shuffled, old)?;
+        let mut by_agent: Vec<(usize, Vec<Vertex>)> = shuffled.into_iter().zip(new).collect();
+        by_agent.sort_by_key(|(a, _)| agents.iter().position(|b| b == a));
+        Some(by_agent.into_iter().map(|(_, p)| p).collect())
+    }
+
+    /// [`Lns::by_astar`] in the order of `agents`; the paths in that order.
+    fn by_astar_in_order(&mut self, agents: &[usize], old: u64) -> Option<Vec<Vec<Vertex>>> {
+        let order: Vec<usize> = (0..agents.len()).collect();
+        let dist = self.ctx.dist;
+        let mut left = old.checked_sub(1)?;
+        let mut floor: u64 = agents.iter().map(|&a| u64::from(dist.xi0_of(a))).sum();
+        let mut new: Vec<Option<Vec<Vertex>>> = vec![None; agents.len()];
+        for &i in &order {
+            let a = agents[i];
+            floor -= u64::from(dist.xi0_of(a));
+            let found = left.checked_sub(floor).and_then(|cap| self.astar(a, cap));
+            let Some(path) = found else {
+                for (j, path) in new.iter().enumerate() {
+                    if let Some(path) = path {
+                        self.reserved.remove(agents[j], std::slice::from_ref(path));
+                    }
+                }
+                return None;
+            };
+            left -= path_cost(&path);
+            self.reserved.add(a, std::slice::from_ref(&path));
+            new[i] = Some(path);
+        }
+        // The caller adds the kept paths again.
+        for (j, path) in new.iter().enumerate() {
+            if let Some(path) = path {
+                self.reserved.remove(agents[j], std::slice::from_ref(path));
+            }
+        }
+        new.into_iter().collect()
+    }
+
+    /// Returns agent `a`'s cheapest path of cost at most `cap` around every reserved
+    /// path, by A* over (vertex, time); the rules are the formula's and
+    /// [`super::single`]'s: no shared vertex, no swap, no following in the pebble model,
+    /// and done at the goal only once nobody comes there later.
+    fn astar(&self, a: usize, cap: u64) -> Option<Vec<Vertex>> {
+        let (instance, dist) = (self.ctx.instance, self.ctx.dist);
+        let agent = instance.agents[a];
+        let dg = dist.to_goal(a);
+        let cap = u32::try_from(cap).unwrap_or(u32::MAX);
+        let (last, parked) = self.reserved.last_at(agent.goal);
+        if parked || cap < dist.xi0_of(a) {
+            return None;
+        }
+        let done_from = last.map_or(0, |t| t + 1);
+        let pebble = self.ctx.config.model == Model::Pebble;
+        let at = |t: u32, v: Vertex| self.reserved.at(t, v);
+        if at(0, agent.start).is_some() {
+            return None;
+        }
+        let key = |t: u32, v: Vertex| (u64::from(t) << 32) | u64::from(v);
+        let mut parent: super::FastMap<u64, Vertex> = super::FastMap::default();
+        let mut open = BinaryHeap::new();
+        parent.insert(key(0, agent.start), agent.start);
+        open.push(Reverse((dg[agent.start as usize], Reverse(0u32), agent.start)));
+        while let Some(Reverse((_, Reverse(t), v))) = open.pop() {
+            if parent.len() > ASTAR_NODES {
+                return None;
+            }
+            if v == agent.goal && t >= done_from {
+                let mut path = vec![v];
+                let mut here = v;
+                for s in (1..=t).rev() {
+                    here = parent.get(&key(s, here)).copied().unwrap_or(here);
+                    path.push(here);
+                }
+                path.reverse();
+                return Some(path);
+            }
+            let next = t + 1;
+            for &u in std::iter::once(&v).chain(instance.graph.neighbors(v)) {
+                let f = next.saturating_add(dg[u as usize]);
+                if f > cap || parent.contains_key(&key(next, u)) || at(next, u).is_some() {
+                    continue;
+                }
+                if u != v {
+                    let blocked = if pebble {
+                        at(t, u).is_some() || at(next, v).is_some()
+                    } else {
+                        at(t, u).is_some_and(|b| at(next, v) == Some(b))
+                    };
+                    if blocked {
+                        continue;
+                    }
+                }
+                parent.insert(key(next, u), v);
+                open.push(Reverse((f, Reverse(next), u)));
+            }
+        }
+        None
+    }
+
+    /// Re-solves `agents` together by the group formula around the rest, lowering the
+    /// cost bound below `old` until UNSAT or out of time; returns the cheapest plan found.
+    fn by_formula(&mut self, agents: &[usize], old: u64) -> Result<Option<Vec<Vec<Vertex>>>> {
+        let ctx = self.ctx;
+        let mut group = Group::new(ctx, agents)?;
+        let mut best = None;
+        let mut below = old;
+        loop {
+            let Some(room) = below.checked_sub(1).and_then(|b| b.checked_sub(group.xi0)) else { break };
+            if room > SAT_ROOM {
+                // Too wide for a formula: A* repairs such neighbourhoods.
+                return Ok(best.or_else(|| self.by_astar(agents, old)));
+            }
+            let room = u32::try_from(room).unwrap_or(u32::MAX);
+            match group.replan_avoiding(ctx, &self.reserved, Others::AllBut(usize::MAX), room) {
+                Ok(true) => {
+                    let plan = group.plan.clone().unwrap_or_default();
+                    below = plan.iter().map(|p| path_cost(p)).sum();
+                    best = Some(plan);
+                }
+                Ok(false) => break,
+                Err(Error::Limit(_)) => break,
+                Err(Error::Solver(e)) if e.is_limit() || matches!(e, SolverError::Cancelled { .. }) => break,
+                Err(e) => return Err(e),
+            }
+        }
+        Ok(best)
+    }
+}
+
+/// A small seeded generator (xorshift64*): the search's choices, reproducible per seed.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
+    }
+
+    /// Returns a number below `n` (n > 0).
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n as u64) as usize
+    }
+
+    /// Returns a number in [0, 1).
+    fn unit(&mut self) -> f64 {
+        (self.next() >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn shuffle<T>(&mut self, items: &mut [T]) {
+        for i in (1..items.len()).rev() {
+            items.swap(i, self.below(i + 1));
+        }
+    }
+}
