@@ -5,9 +5,9 @@
 //! success rate against the bound, sorted sums of costs; one of each per set).
 //!
 //! ```text
-//! cargo bench --bench suite -- [--full | --matrix default|full|ablation|ablation-wide|targets|hard|engine-ablation|lazy-conflicts]
+//! cargo bench --bench suite -- [--full | --matrix default|full|ablation|ablation-wide|targets|hard|engine-ablation|lazy-conflicts|frontier]
 //!     [--timeout SECS] [--out DIR] [--filter STR]... [--scens N] [--repeat N] [--dry-run] [--no-sizes]
-//!     [--tracker FILE]
+//!     [--tracker FILE] [--cbsh PATH] [--eecbs PATH] [--lacam PATH]
 //! cargo bench --bench suite -- --report target/bench/results.csv [--out DIR]
 //! ```
 //!
@@ -15,11 +15,14 @@
 //! calls `mapf_sat::batch::child::run`), reaped with `wait4` so its peak memory is its
 //! own, and its plan is checked by `mapf-validate`. `matrix` says which rows
 //! exist, `report` turns rows into tables and pictures (`svg`), `sizes` measures formula
-//! sizes and encoder throughput in-process. The Markdown rows table streams to stdout as
+//! sizes and encoder throughput in-process, `frontier` makes the frontier matrix's
+//! report and `peers` runs the peer solvers of its rows. The Markdown rows table streams to stdout as
 //! rows finish; progress goes to stderr. Exit 1 if a plan was invalid or rows contradict
 //! each other. See docs/benchmarks.md.
 
+mod frontier;
 mod matrix;
+mod peers;
 mod report;
 mod run;
 mod sizes;
@@ -55,6 +58,8 @@ enum MatrixName {
     EngineAblation,
     /// Bounded 1.05 and unbounded with and without lazy conflicts, on the hard rows' scens 1..=3.
     LazyConflicts,
+    /// Issue 17's largest-K ladders: optimal, bounded 1.05, unbounded and anytime on 11 maps (and the peers given), --timeout 30 by default.
+    Frontier,
 }
 
 /// Runs a benchmark matrix of mapf-drive rows and writes results.csv, summary.md and SVG pictures.
@@ -67,9 +72,10 @@ struct Args {
     /// The matrix to run.
     #[arg(long, value_enum, default_value_t = MatrixName::Default)]
     matrix: MatrixName,
-    /// Per-instance wall-clock limit in seconds (mapf-drive --timeout).
-    #[arg(long, value_name = "SECS", default_value_t = 60.0)]
-    timeout: f64,
+    /// Per-instance wall-clock limit in seconds (mapf-drive --timeout; the peers' own
+    /// limit): 60 by default, 30 with --matrix frontier.
+    #[arg(long, value_name = "SECS")]
+    timeout: Option<f64>,
     /// Output folder (default: target/bench in the crate).
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
@@ -103,6 +109,17 @@ struct Args {
     /// only: the tracker's model is standard, and a pebble bound does not bound it).
     #[arg(long, value_name = "FILE", conflicts_with = "report")]
     tracker: Option<PathBuf>,
+    /// The frontier matrix also runs CBSH2-RTC (optimal), this program (its `cbs`), built
+    /// outside the repository.
+    #[arg(long, value_name = "PATH")]
+    cbsh: Option<PathBuf>,
+    /// The frontier matrix also runs EECBS with --suboptimality 1.05, this program.
+    #[arg(long, value_name = "PATH")]
+    eecbs: Option<PathBuf>,
+    /// The frontier matrix also runs LaCAM3 (single thread; first plan, and anytime to the
+    /// limit), this program (its `main`).
+    #[arg(long, value_name = "PATH")]
+    lacam: Option<PathBuf>,
     /// Passed by `cargo bench`. Without it (`cargo test --all-targets` runs benches
     /// without it) the suite does nothing rather than start a 12-minute matrix.
     #[arg(long, hide = true)]
@@ -134,6 +151,7 @@ fn write(path: &Path, text: &str) {
 
 /// Runs a row `repeat` times and returns the fastest solved run (or the last run).
 fn measure(env: &Env, ladder: &Ladder, k: usize, repeat: usize) -> Outcome {
+    let answered = |o: &Outcome| o.answered(ladder.config.anytime);
     let mut best: Option<Outcome> = None;
     let mut runs = Vec::new();
     for _ in 0..repeat {
@@ -141,9 +159,9 @@ fn measure(env: &Env, ladder: &Ladder, k: usize, repeat: usize) -> Outcome {
         runs.push(o.wall_seconds);
         let better = match &best {
             None => true,
-            Some(b) => o.solved() && (!b.solved() || o.wall_seconds < b.wall_seconds),
+            Some(b) => answered(&o) && (!answered(b) || o.wall_seconds < b.wall_seconds),
         };
-        let stop = !o.solved();
+        let stop = !answered(&o);
         if better {
             best = Some(o);
         }
@@ -164,8 +182,15 @@ struct RunInfo {
     load: (f64, f64),
 }
 
-/// Returns the ladders of `args`' matrix with the rungs `--filter` keeps.
-fn plan(args: &Args, matrix_name: MatrixName) -> Vec<(Ladder, Vec<usize>)> {
+/// Returns the peers given on the command line, by name.
+fn peer_programs(args: &Args) -> BTreeMap<&'static str, PathBuf> {
+    let given = [("cbsh2rtc", &args.cbsh), ("eecbs", &args.eecbs), ("lacam3", &args.lacam)];
+    given.into_iter().filter_map(|(name, path)| Some((name, path.clone()?))).collect()
+}
+
+/// Returns the ladders of `args`' matrix with the rungs `--filter` keeps; a frontier
+/// ladder's rungs stop at its scen's number of agents (in `root`).
+fn plan(args: &Args, matrix_name: MatrixName, root: &Path) -> Vec<(Ladder, Vec<usize>)> {
     let ladders: Vec<Ladder> = match matrix_name {
         MatrixName::Default => matrix::default_matrix(),
         MatrixName::Full => matrix::full_matrix(args.scens),
@@ -175,6 +200,19 @@ fn plan(args: &Args, matrix_name: MatrixName) -> Vec<(Ladder, Vec<usize>)> {
         MatrixName::Hard => matrix::hard_matrix(),
         MatrixName::EngineAblation => matrix::engine_ablation_matrix(),
         MatrixName::LazyConflicts => matrix::lazy_conflicts_matrix(),
+        MatrixName::Frontier => {
+            let peers: Vec<&'static str> = peer_programs(args).into_keys().collect();
+            let mut ladders = matrix::frontier_matrix(&peers);
+            let mut agents: HashMap<String, usize> = HashMap::new();
+            for l in &mut ladders {
+                let n = *agents.entry(l.scen.clone()).or_insert_with(|| {
+                    let path = root.join("scen").join(format!("{}.scen", l.scen));
+                    run::scen_rows(&path).map_or(usize::MAX, |rows| rows.len())
+                });
+                l.ks.retain(|&k| k <= n);
+            }
+            ladders
+        }
     };
     let keep = |id: &str| {
         let padded = format!(" {id} ");
@@ -232,11 +270,11 @@ fn run_plan(
                     o
                 }
             };
-            if !out.solved() && !ladder.keep_going {
-                failed = true;
-            }
             let (set, config, map, scen) = (ladder.set, ladder.config, ladder.map, ladder.scen.clone());
             let r = Record { set, config, map, scen, k, load, out };
+            if !r.answered() && !ladder.keep_going {
+                failed = true;
+            }
             let secs = started.elapsed().as_secs_f64();
             eprintln!("[{done}/{total} {secs:.0}s] {}: {} {:.2}s", r.id(), r.out.word(), r.out.wall_seconds);
             if r.out.status() == mapf_sat::batch::Status::Invalid {
@@ -254,6 +292,10 @@ fn run_plan(
 /// Writes the pictures of each set present; returns their file names.
 fn pictures(records: &[Record], timeout: f64, out_dir: &Path) -> Vec<String> {
     let mut files = Vec::new();
+    for (file, chart) in frontier::charts(records, timeout) {
+        write(&out_dir.join(&file), &chart.render());
+        files.push(file);
+    }
     for set in ["dense", "large", "hard"] {
         if !records.iter().any(|r| r.set == set) {
             continue;
@@ -306,7 +348,8 @@ fn main() -> ExitCode {
         .unwrap_or_else(|| crate_dir.join("../shared/benchmarks/movingai"));
     let out_dir = args.out.clone().unwrap_or_else(|| crate_dir.join("target/bench"));
     let matrix_name = if args.full { MatrixName::Full } else { args.matrix };
-    let plan = plan(&args, matrix_name);
+    let timeout = args.timeout.unwrap_or(if matrix_name == MatrixName::Frontier { 30.0 } else { 60.0 });
+    let plan = plan(&args, matrix_name, &root);
     if !args.bench && !args.dry_run && args.report.is_none() {
         eprintln!("suite: not started by `cargo bench` (no --bench): nothing run; see docs/benchmarks.md");
         return ExitCode::SUCCESS;
@@ -344,18 +387,19 @@ fn main() -> ExitCode {
             batch: mapf_sat::batch::Env {
                 drive: PathBuf::from(env!("CARGO_BIN_EXE_mapf-drive")),
                 validate: PathBuf::from(env!("CARGO_BIN_EXE_mapf-validate")),
-                timeout: (args.timeout > 0.0).then(|| std::time::Duration::from_secs_f64(args.timeout)),
+                timeout: (timeout > 0.0).then(|| std::time::Duration::from_secs_f64(timeout)),
                 memory: None,
                 plans: None,
                 cancel: Default::default(),
             },
             root: root.clone(),
             scratch: scratch.path().to_owned(),
+            peers: peer_programs(&args),
         };
         eprintln!(
             "suite: {} rows ({matrix_name:?} matrix), --timeout {} s, instances from {}, output in {}",
             plan.iter().map(|(_, ks)| ks.len()).sum::<usize>(),
-            args.timeout,
+            timeout,
             root.display(),
             out_dir.display()
         );
@@ -371,13 +415,15 @@ fn main() -> ExitCode {
         }
         (records, Some(run_info), format!("{matrix_name:?}").to_lowercase())
     };
-    let files = pictures(&records, args.timeout, &out_dir);
-    let sizes = if args.no_sizes { String::new() } else { sizes::report(&root) };
+    let files = pictures(&records, timeout, &out_dir);
+    // The formula-size report measures the default matrix's instances, not the frontier's.
+    let no_sizes = args.no_sizes || matrix_name == MatrixName::Frontier;
+    let sizes = if no_sizes { String::new() } else { sizes::report(&root) };
     let mut problems = report::checks(&records);
     problems.extend(sizes::check(&records));
-    let info = info(&matrix, &records, args.timeout, run_info.as_ref());
+    let info = info(&matrix, &records, timeout, run_info.as_ref());
     let targets = report::targets_table(&records);
-    let configs = report::configs_table(&records, args.timeout);
+    let configs = report::configs_table(&records, timeout);
     let section =
         |title: &str, body: String| if body.is_empty() { body } else { format!("## {title}\n\n{body}\n") };
     let engines =
@@ -386,7 +432,12 @@ fn main() -> ExitCode {
     let ablation = section("Encoding choices", report::encoding_ablation(&records));
     let engine_ablation = section("Engine techniques", report::engine_ablation(&records));
     let lazy = section("Lazy conflicts (bounded and unbounded)", report::lazy_conflicts(&records));
-    let ablation = format!("{engines}{hard}{ablation}{engine_ablation}{lazy}");
+    let frontier = frontier::tables(&records, timeout);
+    if !frontier.is_empty() {
+        write(&out_dir.join("frontier.md"), &format!("# Frontier\n\n{info}\n{frontier}"));
+    }
+    let frontier = section("Frontier (issue 17)", frontier);
+    let ablation = format!("{engines}{hard}{ablation}{engine_ablation}{lazy}{frontier}");
     let checks = if problems.is_empty() {
         "All plans valid; no lower bound above a cost; optimal rows agree.\n".to_owned()
     } else {
@@ -406,8 +457,12 @@ fn main() -> ExitCode {
         println!("{}", report::rows_table(&records));
     }
     println!("\n{info}\n{targets}\n{configs}\n{ablation}{checks}");
-    let written: Vec<String> =
-        ["results.csv".to_owned(), "summary.md".to_owned()].into_iter().chain(files).collect();
+    let frontier_md = records.iter().any(|r| frontier::is_frontier(r.set)).then(|| "frontier.md".to_owned());
+    let written: Vec<String> = ["results.csv".to_owned(), "summary.md".to_owned()]
+        .into_iter()
+        .chain(frontier_md)
+        .chain(files)
+        .collect();
     eprintln!("suite: wrote {} ({})", out_dir.display(), written.join(", "));
     if problems.is_empty() {
         ExitCode::SUCCESS

@@ -114,6 +114,12 @@ pub struct Config {
     pub engine: &'static str,
     /// The default engine's technique switch: one of [`TECHNIQUES`], or none.
     pub technique: Option<&'static str>,
+    /// `mapf-drive --anytime` (with the optimal algorithm: improve the incumbent until the
+    /// timeout or a proven optimum); for the LaCAM3 peer, its anytime refinement.
+    pub anytime: bool,
+    /// A peer solver instead of `mapf-drive`: one of [`PEERS`] (the other fields but the
+    /// algorithm, eps and `anytime` are then unused).
+    pub peer: Option<&'static str>,
 }
 
 /// Returns the `--cardinality` the suite passes by default with `engine`: none with the
@@ -139,7 +145,15 @@ impl Config {
             model: "standard",
             engine,
             technique: None,
+            anytime: false,
+            peer: None,
         }
+    }
+
+    /// Returns the row of a peer solver (`algo`: what it computes; `anytime`: LaCAM3's
+    /// refinement until the time limit instead of its first plan).
+    pub fn peer(name: &'static str, algo: Algo, anytime: bool) -> Config {
+        Config { anytime, peer: Some(name), ..Config::new(algo, "embedded") }
     }
 
     /// Returns this configuration with `engine` and that engine's default cardinality.
@@ -201,6 +215,9 @@ impl Config {
         if self.one_position {
             a.push("--one-position".to_owned());
         }
+        if self.anytime {
+            a.push("--anytime".to_owned());
+        }
         a
     }
 }
@@ -208,8 +225,18 @@ impl Config {
 impl fmt::Display for Config {
     /// `optimal embedded`, `bounded 1.1 kissat totalizer`, `optimal embedded classic jobs-1`,
     /// `optimal embedded no-independence`.
+    /// An anytime row reads `anytime embedded`; a peer's, `cbsh2rtc`, `eecbs 1.05`,
+    /// `lacam3`, `lacam3 anytime`.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{} {}", self.algo.label(), self.solver)?;
+        if let Some(peer) = self.peer {
+            write!(f, "{peer}")?;
+            if let Algo::Bounded(_) = self.algo {
+                write!(f, " {}", self.algo.label().trim_start_matches("bounded "))?;
+            }
+            return write!(f, "{}", if self.anytime { " anytime" } else { "" });
+        }
+        let algo = if self.anytime { "anytime".to_owned() } else { self.algo.label() };
+        write!(f, "{algo} {}", self.solver)?;
         let m = self.mods();
         if !m.is_empty() {
             write!(f, " {m}")?;
@@ -232,7 +259,8 @@ pub struct Ladder {
     /// Run every rung even after a failure (the ablation rows are independent).
     pub keep_going: bool,
     /// Which report the rows belong to: `dense`, `large`, `targets`, `ablation`, `hard`,
-    /// `engine-ablation` or `lazy-conflicts`. The pictures use `dense`, `large` and `hard`.
+    /// `engine-ablation`, `lazy-conflicts`, `frontier-bounded` or `frontier-unbounded`.
+    /// The pictures use `dense`, `large` and `hard`; the frontier report, the frontier sets.
     pub set: &'static str,
 }
 
@@ -472,6 +500,60 @@ pub fn engine_ablation_matrix() -> Vec<Ladder> {
     for config in variants {
         for (map, k) in HARD {
             out.push(fixed(config, map, 1, vec![k], "engine-ablation"));
+        }
+    }
+    out
+}
+
+/// The peer solvers the frontier suite can run beside `mapf-drive` (built outside the
+/// repository; their paths come from the command line).
+pub const PEERS: [&str; 3] = ["cbsh2rtc", "eecbs", "lacam3"];
+
+/// Issue 17's bounded table: maps whose `-even-1` scen the frontier's `frontier-bounded`
+/// set climbs.
+pub const FRONTIER_BOUNDED: [&str; 6] =
+    ["warehouse-10-20-10-2-2", "Berlin_1_256", "den312d", "random-32-32-20", "room-64-64-8", "empty-32-32"];
+
+/// Issue 17's unbounded table: maps whose `-random-1` scen the `frontier-unbounded` set climbs.
+pub const FRONTIER_UNBOUNDED: [&str; 5] =
+    ["den520d", "warehouse-20-40-10-2-1", "random-32-32-10", "room-64-64-8", "maze-32-32-4"];
+
+/// The frontier's K ladder: steps of 10 up to 100, of 25 up to 300, of 50 up to 1000
+/// (cut at the scen's number of agents by the runner).
+pub fn frontier_ladder() -> Vec<usize> {
+    let steps = |from: usize, to: usize, by: usize| (from..=to).step_by(by).collect::<Vec<_>>();
+    [steps(10, 100, 10), steps(125, 300, 25), steps(350, 1000, 50)].concat()
+}
+
+/// The frontier suite (issue 17): on each map of [`FRONTIER_BOUNDED`] (`-even-1`) and
+/// [`FRONTIER_UNBOUNDED`] (`-random-1`), one ladder per algorithm (optimal, bounded
+/// eps 0.05, unbounded, anytime; embedded, the default engine) and per peer given
+/// (`peers`: names of [`PEERS`]: CBSH2-RTC optimal, EECBS w = 1.05, LaCAM3 first plan and
+/// anytime), each stopping at its first unanswered rung: the largest K each answers.
+pub fn frontier_matrix(peers: &[&'static str]) -> Vec<Ladder> {
+    let ours = [
+        Config::new(Algo::Optimal, "embedded"),
+        Config::new(Algo::Bounded("0.05"), "embedded"),
+        Config::new(Algo::Unbounded, "embedded"),
+        Config { anytime: true, ..Config::new(Algo::Optimal, "embedded") },
+    ];
+    let theirs = peers.iter().flat_map(|&p| match p {
+        "cbsh2rtc" => vec![Config::peer(p, Algo::Optimal, false)],
+        "eecbs" => vec![Config::peer(p, Algo::Bounded("0.05"), false)],
+        _ => vec![Config::peer(p, Algo::Unbounded, false), Config::peer(p, Algo::Unbounded, true)],
+    });
+    let configs: Vec<Config> = ours.into_iter().chain(theirs).collect();
+    let sets = [
+        ("frontier-bounded", &FRONTIER_BOUNDED[..], "even-1"),
+        ("frontier-unbounded", &FRONTIER_UNBOUNDED[..], "random-1"),
+    ];
+    let mut out = Vec::new();
+    for (set, maps, scen) in sets {
+        for &map in maps {
+            for &config in &configs {
+                let scen = format!("{map}-{scen}");
+                out.push(Ladder { config, map, scen, ks: frontier_ladder(), keep_going: false, set });
+            }
         }
     }
     out

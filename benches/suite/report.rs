@@ -7,7 +7,7 @@
 //! bound (a limit row's too) may exceed any plan's cost, and all optimal rows must agree
 //! on the cost.
 
-use crate::matrix::{Algo, Config, DEFAULT_JOBS, ENGINES, EPS, HARD, SOLVERS, TECHNIQUES};
+use crate::matrix::{Algo, Config, DEFAULT_JOBS, ENGINES, EPS, HARD, PEERS, SOLVERS, TECHNIQUES};
 use crate::run::Outcome;
 use crate::svg::{Chart, Scale, Series};
 use mapf_sat::batch::{self, csvline, Status};
@@ -44,17 +44,32 @@ impl Record {
         self.out.solved()
     }
 
+    /// Returns whether the row answered its instance: an anytime row (ours or LaCAM3's)
+    /// when it wrote a plan, even at its limit (exit 4 with its best plan); any other row
+    /// when it solved it (a bounded or optimal row proved its bound).
+    pub fn answered(&self) -> bool {
+        self.out.answered(self.config.anytime)
+    }
+
     /// Returns the lower bound the row proved: a solved row's, or the one a limit
     /// result reports (`mapf-drive` exit 4).
-    fn bound(&self) -> Option<u64> {
+    pub fn bound(&self) -> Option<u64> {
         let limit = self.out.ran && self.out.status() == Status::Limit;
         self.out.lower_bound.filter(|_| self.solved() || limit)
     }
 
     /// Returns the cost of a plan the row found and `mapf-validate` accepted: a solved
     /// row's, or the best plan of a limit result.
-    fn cost(&self) -> Option<u64> {
+    pub fn cost(&self) -> Option<u64> {
         self.out.sum_of_costs.filter(|_| self.bound().is_some())
+    }
+
+    /// Returns sum of costs over the row's own lower bound, if it has both.
+    pub fn ratio(&self) -> Option<f64> {
+        match (self.out.sum_of_costs, self.out.lower_bound) {
+            (Some(s), Some(l)) if l > 0 => Some(s as f64 / l as f64),
+            _ => None,
+        }
     }
 }
 
@@ -66,7 +81,7 @@ fn opt<T: ToString>(v: Option<T>) -> String {
 pub const CSV_HEADER: &str =
     "set,map,scen,k,algorithm,eps,model,solver,cardinality,amo,one_position,jobs,engine,technique,status,\
 solved,sum_of_costs,lower_bound,ratio,makespan,wall_seconds,encode_seconds,write_seconds,solve_seconds,\
-encode_share,variables,clauses,iterations,peak_mib,load1,runs,message";
+encode_share,variables,clauses,iterations,peak_mib,load1,runs,message,anytime,peer";
 
 /// Returns `results.csv`.
 pub fn csv(records: &[Record]) -> String {
@@ -75,10 +90,7 @@ pub fn csv(records: &[Record]) -> String {
     for r in records {
         let o = &r.out;
         let c = &r.config;
-        let ratio = match (o.sum_of_costs, o.lower_bound) {
-            (Some(s), Some(l)) if l > 0 => format!("{:.4}", s as f64 / l as f64),
-            _ => String::new(),
-        };
+        let ratio = r.ratio().map_or(String::new(), |x| format!("{x:.4}"));
         let fields = [
             r.set.to_owned(),
             r.map.to_owned(),
@@ -115,6 +127,8 @@ pub fn csv(records: &[Record]) -> String {
             format!("{:.2}", r.load),
             o.runs.iter().map(|w| format!("{w:.3}")).collect::<Vec<_>>().join(";"),
             o.note().to_owned(),
+            c.anytime.to_string(),
+            c.peer.unwrap_or("").to_owned(),
         ];
         s.push_str(&csvline::line(&fields));
         s.push('\n');
@@ -143,6 +157,7 @@ pub fn from_csv(text: &str) -> Result<Vec<Record>, String> {
     let jobs_col = col("jobs").ok();
     let engine_col = col("engine").ok();
     let technique_col = col("technique").ok();
+    let (anytime_col, peer_col) = (col("anytime").ok(), col("peer").ok());
     // Before `--jobs` the stored share was (encode + write) / wall: compute those again.
     let share_col = jobs_col.and(col("encode_share").ok());
     let names = [
@@ -206,6 +221,8 @@ pub fn from_csv(text: &str) -> Result<Vec<Record>, String> {
             model: intern(get(6), &["standard", "pebble"]),
             engine: intern(optional(engine_col).unwrap_or("classic"), &ENGINES),
             technique: optional(technique_col).filter(|t| !t.is_empty()).map(|t| intern(t, &TECHNIQUES)),
+            anytime: optional(anytime_col) == Some("true"),
+            peer: optional(peer_col).filter(|p| !p.is_empty()).map(|p| intern(p, &PEERS)),
         };
         // mapf-batch's words, and those of files written before the suite used them.
         let status = match get(11) {
@@ -246,7 +263,17 @@ pub fn from_csv(text: &str) -> Result<Vec<Record>, String> {
         out.push(Record {
             set: intern(
                 get(0),
-                &["dense", "large", "targets", "ablation", "hard", "engine-ablation", "lazy-conflicts"],
+                &[
+                    "dense",
+                    "large",
+                    "targets",
+                    "ablation",
+                    "hard",
+                    "engine-ablation",
+                    "lazy-conflicts",
+                    "frontier-bounded",
+                    "frontier-unbounded",
+                ],
             ),
             config,
             map: intern(get(1), &[]),
@@ -284,10 +311,7 @@ pub fn row_line(r: &Record) -> String {
         s @ (Status::Error | Status::Unsolvable) => format!("{}: {}", s.word(), o.note().replace('|', "/")),
         s => s.word().to_owned(),
     };
-    let ratio = match (o.sum_of_costs, o.lower_bound) {
-        (Some(s), Some(l)) if l > 0 => format!("{:.3}", s as f64 / l as f64),
-        _ => String::new(),
-    };
+    let ratio = r.ratio().map_or(String::new(), |x| format!("{x:.3}"));
     let ran = o.ran;
     format!(
         "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
@@ -849,17 +873,19 @@ fn variant(c: &Config) -> String {
     }
 }
 
-/// Returns the consistency problems across rows (empty when all is well).
+/// Returns the consistency problems across rows (empty when all is well). Peer rows are
+/// left out: their plans are not validated, and their costs and bounds are theirs.
 pub fn checks(records: &[Record]) -> Vec<String> {
     let mut problems = Vec::new();
-    for r in records {
+    let records: Vec<&Record> = records.iter().filter(|r| r.config.peer.is_none()).collect();
+    for r in &records {
         if r.out.status() == Status::Invalid {
             problems.push(format!("INVALID plan: {}: {}", r.id(), r.out.note()));
         }
     }
     // Limit rows too: the bound a limit result reports must not exceed the optimum either.
     let mut by_instance: BTreeMap<(&str, usize, &str), Vec<&Record>> = BTreeMap::new();
-    for r in records.iter().filter(|r| r.bound().is_some()) {
+    for r in records.iter().copied().filter(|r| r.bound().is_some()) {
         by_instance.entry((r.scen.as_str(), r.k, r.config.model)).or_default().push(r);
     }
     for ((scen, k, _), rs) in by_instance {

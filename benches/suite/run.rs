@@ -13,6 +13,7 @@ use mapf_sat::encode::{self, Params};
 use mapf_sat::instance::movingai;
 use mapf_sat::plan::{tracker, Iteration};
 use mapf_sat::Model;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -22,8 +23,10 @@ pub struct Env {
     pub batch: batch::Env,
     /// The MovingAI folder (holds `maps/` and `scen/`).
     pub root: PathBuf,
-    /// Scratch folder for the write estimate.
+    /// Scratch folder for the write estimate and the peers' output files.
     pub scratch: PathBuf,
+    /// The peer solvers' programs given on the command line, by name (`cbsh2rtc`, ...).
+    pub peers: BTreeMap<&'static str, PathBuf>,
 }
 
 /// What one row measured: mapf-batch's [`batch::Outcome`] (status, costs, times, the
@@ -79,6 +82,26 @@ impl Outcome {
         self.ran && self.status() == batch::Status::Solved
     }
 
+    /// Returns whether the row wrote a plan: solved, or a limit result carrying its best
+    /// plan (validated by the runner; `mapf-drive --anytime` at its timeout). A row read
+    /// back from a CSV has no plan JSON: its cost says.
+    pub fn has_plan(&self) -> bool {
+        let limit_plan = self.status() == batch::Status::Limit
+            && self.sum_of_costs.is_some()
+            && self.tracker.as_ref().map_or(self.plan.is_none(), |t| t.solution.is_some());
+        self.solved() || (self.ran && limit_plan)
+    }
+
+    /// Returns whether the row answered its instance: for an anytime row, whether it
+    /// wrote a plan ([`Outcome::has_plan`]); for any other, whether it solved it.
+    pub fn answered(&self, anytime: bool) -> bool {
+        if anytime {
+            self.has_plan()
+        } else {
+            self.solved()
+        }
+    }
+
     /// Returns the word of the CSV's `status` column: mapf-batch's, or `skipped`.
     pub fn word(&self) -> &'static str {
         if self.ran {
@@ -128,11 +151,28 @@ pub fn scen_path(env: &Env, scen: &str) -> PathBuf {
     env.root.join("scen").join(format!("{scen}.scen"))
 }
 
+/// Returns the rows of the scen file at `path`.
+pub fn scen_rows(path: &Path) -> Result<Vec<movingai::ScenRow>, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    movingai::parse_scen(&text, &path.display().to_string()).map_err(|e| e.to_string())
+}
+
 /// Runs `config` on the first `k` agents of `scen` and validates the plan.
 pub fn run(env: &Env, config: &Config, scen: &str, k: usize) -> Outcome {
     let scen_file = scen_path(env, scen);
     if !scen_file.exists() {
         return Outcome::failed(format!("no such scen file: {}", scen_file.display()));
+    }
+    if let Some(peer) = config.peer {
+        let Some(program) = env.peers.get(peer) else {
+            return Outcome::failed(format!("no program given for peer {peer}"));
+        };
+        let map_file = match scen_rows(&scen_file) {
+            Ok(rows) => env.root.join("maps").join(rows.first().map_or("", |r| r.map.as_str())),
+            Err(e) => return Outcome::failed(e),
+        };
+        let row = crate::peers::run(env, config, program, &map_file, &scen_file, k);
+        return Outcome { runs: vec![row.wall_seconds], row, ran: true, ..Outcome::skipped() };
     }
     let (scen_name, eps, args) =
         (scen_file.display().to_string(), config.eps(), config.extra_args().join(" "));
