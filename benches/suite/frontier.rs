@@ -22,8 +22,11 @@ fn cell(v: Option<String>) -> String {
     v.unwrap_or_default()
 }
 
-/// The frontier rows by set, scen and configuration (in the order they ran).
-type Ladders<'a> = BTreeMap<(&'static str, String), Vec<(String, Vec<&'a Record>)>>;
+/// A scen's ladders: each configuration's name and rows, in the order they ran.
+type ByConfig<'a> = Vec<(String, Vec<&'a Record>)>;
+
+/// The frontier rows by set and scen.
+type Ladders<'a> = BTreeMap<(&'static str, String), ByConfig<'a>>;
 
 fn ladders(records: &[Record]) -> Ladders<'_> {
     let mut out: Ladders = BTreeMap::new();
@@ -65,7 +68,7 @@ pub fn tables(records: &[Record], timeout: f64) -> String {
         v
     };
     for set in sets {
-        let mine: Vec<(&String, &Vec<(String, Vec<&Record>)>)> =
+        let mine: Vec<(&String, &ByConfig)> =
             ladders.iter().filter(|((s, _), _)| *s == set).map(|((_, scen), c)| (scen, c)).collect();
         let mut names: Vec<&String> = Vec::new();
         for (_, configs) in &mine {

@@ -151,9 +151,10 @@ impl Config {
     }
 
     /// Returns the row of a peer solver (`algo`: what it computes; `anytime`: LaCAM3's
-    /// refinement until the time limit instead of its first plan).
+    /// refinement until the time limit instead of its first plan). Its CSV row names the
+    /// peer as the solver and `peer` as the engine.
     pub fn peer(name: &'static str, algo: Algo, anytime: bool) -> Config {
-        Config { anytime, peer: Some(name), ..Config::new(algo, "embedded") }
+        Config { anytime, peer: Some(name), solver: name, engine: "peer", ..Config::new(algo, "embedded") }
     }
 
     /// Returns this configuration with `engine` and that engine's default cardinality.

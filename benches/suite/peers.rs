@@ -79,7 +79,7 @@ fn key_values(text: &str) -> BTreeMap<&str, &str> {
 fn stats_row(text: &str) -> BTreeMap<String, String> {
     let mut lines = text.lines().filter(|l| !l.trim().is_empty());
     let header: Vec<String> = lines.next().unwrap_or("").split(',').map(|h| h.trim().to_owned()).collect();
-    let last = lines.last().unwrap_or("");
+    let last = lines.next_back().unwrap_or("");
     header.into_iter().zip(last.split(',').map(|v| v.trim().to_owned())).collect()
 }
 
