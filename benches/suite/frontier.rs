@@ -123,8 +123,7 @@ pub fn tables(records: &[Record], timeout: f64) -> String {
     for ((set, scen), configs) in &ladders {
         for (name, rows) in configs {
             for r in rows.iter().filter(|r| r.out.ran) {
-                let own = (r.config.peer.is_some() && r.out.solve_seconds > 0.0)
-                    .then(|| format!("{:.2}", r.out.solve_seconds));
+                let own = r.config.peer.is_some().then(|| format!("{:.2}", r.out.solve_seconds));
                 let _ = writeln!(
                     s,
                     "| {set} | {scen} | {name} | {} | {} | {} | {:.2} | {} | {} | {} | {} | {:.0} |",
