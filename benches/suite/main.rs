@@ -349,6 +349,10 @@ fn main() -> ExitCode {
     let out_dir = args.out.clone().unwrap_or_else(|| crate_dir.join("target/bench"));
     let matrix_name = if args.full { MatrixName::Full } else { args.matrix };
     let timeout = args.timeout.unwrap_or(if matrix_name == MatrixName::Frontier { 30.0 } else { 60.0 });
+    if !peer_programs(&args).is_empty() && matrix_name != MatrixName::Frontier && args.report.is_none() {
+        eprintln!("suite: error: --cbsh, --eecbs and --lacam run with --matrix frontier only");
+        return ExitCode::from(2);
+    }
     let plan = plan(&args, matrix_name, &root);
     if !args.bench && !args.dry_run && args.report.is_none() {
         eprintln!("suite: not started by `cargo bench` (no --bench): nothing run; see docs/benchmarks.md");
