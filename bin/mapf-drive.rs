@@ -39,12 +39,17 @@ use std::time::Duration;
 /// formula at the bound minus one after the default engine (with --solver
 /// embedded-cadical; docs/certify.md).
 ///
+/// Beside the SAT search, a constructive planner (LaCAM) finds a first plan and a
+/// neighbourhood search makes it cheaper; the run stops as soon as that plan meets the
+/// algorithm's promise against the proven bound (bounded: within (1 + eps); unbounded:
+/// the first plan), and --anytime keeps improving it until --timeout or a proof.
+///
 /// Exit codes: 0 plan found, 1 no plan exists, 2 usage/input/I-O error, 3 solver
 /// failed, 4 limit reached (--timeout, --solver-timeout, --max-delta, --max-clauses; the
-/// output is then a limit result: "status": "limit", the proven lower bound, the best plan
-/// found if any),
-/// 5 plan written but its lower bound not certified (--certify), 130/143 interrupted by
-/// SIGINT/SIGTERM (the solver is killed, nothing is written).
+/// output is then a limit result: "status": "limit", the proven lower bound and the best
+/// plan found, if any), 5 plan written but its lower bound not certified (--certify),
+/// 130/143 interrupted by SIGINT/SIGTERM (the solver is killed and the limit result is
+/// written as for a limit; a second signal stops that write).
 #[derive(Parser, Debug)]
 #[command(name = "mapf-drive", version, about, long_about, max_term_width = 100)]
 struct Args {
@@ -242,6 +247,9 @@ fn run(args: &Args) -> Result<u8> {
             let status = Status::Limit { reason: partial.reason.clone() };
             exported?;
             write_plan(paths, status, partial.lower_bound, &partial.iterations, certified)?;
+            if !quiet {
+                eprintln!("{}", best_line(&partial));
+            }
             return Err(mapf_sat::Error::Stopped(partial));
         }
         Err(e) => return Err(e),
@@ -277,6 +285,18 @@ fn run(args: &Args) -> Result<u8> {
         _ => {}
     }
     Ok(exit::OK)
+}
+
+/// Returns the line of a limit result's best plan: its cost, the bound and the gap.
+fn best_line(partial: &search::Partial) -> String {
+    match &partial.best {
+        Some((_, soc, makespan)) => format!(
+            "best plan: sum of costs {soc}, makespan {makespan}, lower bound {}, gap {}",
+            partial.lower_bound,
+            progress::gap(*soc, partial.lower_bound)
+        ),
+        None => format!("no plan found; lower bound {}", partial.lower_bound),
+    }
 }
 
 /// Returns the one-line result: cost, what was proven, and the guarantee.

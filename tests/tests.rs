@@ -34,3 +34,5 @@ mod formats;
 mod render;
 // batch: mapf-batch with the real mapf-drive: resume, locks, faults, shards, parallel, Slurm.
 mod batch;
+// frontier: limits that keep the best plan, --anytime, first plans, quick unsolvable proofs.
+mod frontier;
