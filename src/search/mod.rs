@@ -14,6 +14,7 @@
 
 mod classic;
 pub mod engine;
+pub mod lacam;
 pub mod progress;
 
 pub use engine::Techniques;
