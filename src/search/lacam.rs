@@ -59,7 +59,13 @@ const RESTART_PER_MILLE: u64 = 100;
 /// ([`Distances::to_goal`]). `stop` is polled at every expansion of the search (it
 /// must be cheap). `seed` makes runs reproducible: equal inputs and seeds give equal
 /// answers.
-pub fn solve(instance: &Instance, dist: &Distances, model: Model, seed: u64, stop: &dyn Fn() -> bool) -> Found {
+pub fn solve(
+    instance: &Instance,
+    dist: &Distances,
+    model: Model,
+    seed: u64,
+    stop: &dyn Fn() -> bool,
+) -> Found {
     let n = instance.agents.len();
     let starts: Vec<Vertex> = instance.agents.iter().map(|a| a.start).collect();
     let goals: Vec<Vertex> = instance.agents.iter().map(|a| a.goal).collect();
@@ -339,7 +345,13 @@ impl<'a> Pibt<'a> {
 
     /// Completes the successor of `from` under `constraints` into `out`; false when
     /// the constraints conflict or PIBT cannot place every agent.
-    fn generate(&mut self, from: &[Vertex], order: &[u32], constraints: &[(u32, Vertex)], out: &mut [Vertex]) -> bool {
+    fn generate(
+        &mut self,
+        from: &[Vertex],
+        order: &[u32],
+        constraints: &[(u32, Vertex)],
+        out: &mut [Vertex],
+    ) -> bool {
         self.now.copy_from_slice(from);
         self.next.fill(NONE);
         for (a, &v) in from.iter().enumerate() {
@@ -382,7 +394,14 @@ impl<'a> Pibt<'a> {
             }
         }
         for &a in order {
-            if self.next[a as usize] == NONE && !self.pibt(a as usize) {
+            let a = a as usize;
+            if self.next[a] != NONE {
+                continue;
+            }
+            if self.pebble {
+                // Staying is always possible there (nobody enters an occupied vertex).
+                self.pibt_pebble(a, false);
+            } else if !self.pibt(a) {
                 return false;
             }
         }
@@ -414,14 +433,8 @@ impl<'a> Pibt<'a> {
     /// (its vertex is then reserved for it, which a caller above may have wanted).
     fn pibt(&mut self, i: usize) -> bool {
         let from = self.now[i];
-        let table = self.dist[i];
         let base = self.candidates.len();
-        for &u in self.graph.neighbors(from).iter().chain(std::iter::once(&from)) {
-            let key = (u64::from(table[u as usize]) << 32) | (self.rng.next() >> 32);
-            self.candidates.push((key, u));
-        }
-        let end = self.candidates.len();
-        self.candidates[base..end].sort_unstable_by_key(|c| c.0);
+        let end = self.push_candidates(i, from);
         let mut partner = NONE;
         if self.swap {
             partner = self.swap_partner(i, self.candidates[base].1);
@@ -452,6 +465,58 @@ impl<'a> Pibt<'a> {
         self.reserve(from, i);
         self.candidates.truncate(base);
         false
+    }
+
+    /// Sorts agent `i`'s candidates (its neighbours and its own vertex) by distance to its
+    /// goal, ties at random, pushed on the candidate stack from `base`; returns the end.
+    fn push_candidates(&mut self, i: usize, from: Vertex) -> usize {
+        let table = self.dist[i];
+        let base = self.candidates.len();
+        for &u in self.graph.neighbors(from).iter().chain(std::iter::once(&from)) {
+            let key = (u64::from(table[u as usize]) << 32) | (self.rng.next() >> 32);
+            self.candidates.push((key, u));
+        }
+        let end = self.candidates.len();
+        self.candidates[base..end].sort_unstable_by_key(|c| c.0);
+        end
+    }
+
+    /// PIBT under Pebble, where nobody may enter a vertex occupied now: an agent whose
+    /// preferred vertex is held asks the holder to move away (lending its priority, as
+    /// inheritance does) and waits one step for it; `pushed` agents do not count staying
+    /// as a choice. Returns whether `i` moved or set its blocker moving.
+    fn pibt_pebble(&mut self, i: usize, pushed: bool) -> bool {
+        let from = self.now[i];
+        let base = self.candidates.len();
+        let end = self.push_candidates(i, from);
+        // Decided to stay until something better is found, so no request comes back to i.
+        self.reserve(from, i);
+        let mut result = false;
+        for k in base..end {
+            let u = self.candidates[k].1;
+            if u == from {
+                if pushed {
+                    continue;
+                }
+                result = true;
+                break;
+            }
+            if self.next_occupant[u as usize] != NONE {
+                continue;
+            }
+            let j = self.now_occupant[u as usize];
+            if j == NONE {
+                self.reserve(u, i);
+                result = true;
+                break;
+            }
+            if self.next[j as usize] == NONE && self.pibt_pebble(j as usize, true) {
+                result = true;
+                break;
+            }
+        }
+        self.candidates.truncate(base);
+        result
     }
 
     /// Moves `partner` into `into` (the vertex its swap mate just left) if it is still free.
