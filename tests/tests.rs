@@ -34,3 +34,5 @@ mod formats;
 mod render;
 // batch: mapf-batch with the real mapf-drive: resume, locks, faults, shards, parallel, Slurm.
 mod batch;
+// lacam: the constructive planner against the validator and the reference.
+mod lacam;
