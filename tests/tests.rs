@@ -36,3 +36,5 @@ mod render;
 mod batch;
 // frontier: limits that keep the best plan, --anytime, first plans, quick unsolvable proofs.
 mod frontier;
+// lacam: the constructive planner against the validator and the reference.
+mod lacam;
