@@ -6,6 +6,10 @@
 //! writers check it between blocks; each unwinds with an error, so temp files are
 //! removed by their guards and no partial output is renamed into place. The binaries
 //! exit with 128 + the signal number (130 for SIGINT, 143 for SIGTERM).
+//!
+//! A host that owns the process's signals (the Python package, where Python's handler
+//! takes SIGINT) does not [`install`]: it [`raise`]s the flag when its own handler has
+//! run, and [`clear`]s it once the stopped work has unwound, so the next call runs.
 
 use std::sync::atomic::{AtomicI32, Ordering};
 
@@ -38,6 +42,18 @@ pub fn pending() -> Option<i32> {
         0 => None,
         s => Some(s),
     }
+}
+
+/// Sets the flag as if `signal` had arrived: running work stops as it would on the
+/// signal. For hosts whose own handler took the signal (see the module docs).
+pub fn raise(signal: i32) {
+    SIGNAL.store(signal, Ordering::SeqCst);
+}
+
+/// Clears the flag, so that work started afterwards runs: for a process that goes on
+/// after an interrupted call, once that call has returned (see the module docs).
+pub fn clear() {
+    SIGNAL.store(0, Ordering::SeqCst);
 }
 
 /// Returns the name of a signal number, for messages.
