@@ -1,0 +1,160 @@
+"""solve: the CLI's optima, the algorithms' promises, limits and unsolvable instances."""
+
+import json
+import subprocess
+import time
+
+import pytest
+
+import mapf_sat
+
+# (map, scen, agents): fixtures the CLI solves in well under a second.
+CASES = [
+    ("pillar-4-3.map", "pillar-4-3.scen", None),
+    ("tiny/pocket.map", "tiny/pocket.scen", None),
+    ("empty-8-8.map", "empty-8-8-random-1.scen", 12),
+    ("random-32-32-10.map", "random-32-32-10-random-1.scen", 20),
+]
+
+
+def load(fixtures, map_, scen, agents):
+    return mapf_sat.Instance.from_movingai(fixtures / map_, fixtures / scen, agents=agents)
+
+
+@pytest.mark.parametrize("map_,scen,agents", CASES)
+def test_optimal_costs_equal_the_clis(fixtures, drive, map_, scen, agents):
+    args = [drive, "--map", str(fixtures / map_), "--scen", str(fixtures / scen), "-q"]
+    if agents is not None:
+        args += ["-k", str(agents)]
+    cli = json.loads(subprocess.run(args, check=True, capture_output=True, text=True).stdout)
+    inst = load(fixtures, map_, scen, agents)
+    res = mapf_sat.solve(inst)
+    assert res.status == "solved"
+    assert (res.sum_of_costs, res.makespan, res.lower_bound) == (
+        cli["sum_of_costs"],
+        cli["makespan"],
+        cli["lower_bound"],
+    )
+    assert res.sum_of_costs == res.lower_bound
+    # The same JSON as mapf-drive -o, timings and the solver's name aside.
+    mine = json.loads(res.to_json())
+    assert set(mine) == set(cli)
+    for key in ("agents", "sum_of_costs", "makespan", "lower_bound", "algorithm", "model"):
+        assert mine[key] == cli[key], key
+    assert mapf_sat.validate(inst, res).valid
+
+
+def optimum(inst):
+    res = mapf_sat.solve(inst)
+    assert res.status == "solved"
+    return res.sum_of_costs
+
+
+@pytest.mark.parametrize("eps", [0.0, 0.1, 0.5])
+def test_bounded_is_within_its_factor(fixtures, eps):
+    inst = load(fixtures, "random-32-32-10.map", "random-32-32-10-random-1.scen", 30)
+    opt = optimum(inst)
+    res = mapf_sat.solve(inst, algorithm="bounded", eps=eps)
+    assert res.status == "solved"
+    assert res.algorithm == "bounded"
+    assert res.lower_bound <= opt <= res.sum_of_costs <= (1 + eps) * res.lower_bound + 1e-9
+    assert mapf_sat.validate(inst, res.paths).valid
+    assert json.loads(res.to_json())["eps"] == eps
+
+
+def test_unbounded_is_valid_with_a_lower_bound(fixtures):
+    inst = load(fixtures, "random-32-32-10.map", "random-32-32-10-random-1.scen", 30)
+    opt = optimum(inst)
+    res = mapf_sat.solve(inst, algorithm="unbounded")
+    assert res.status == "solved"
+    assert res.lower_bound <= opt <= res.sum_of_costs
+    v = mapf_sat.validate(inst, res.paths)
+    assert v.valid and v.sum_of_costs == res.sum_of_costs
+
+
+def test_makespan_is_makespan_optimal(fixtures):
+    inst = load(fixtures, "empty-8-8.map", "empty-8-8-random-1.scen", 12)
+    res = mapf_sat.solve(inst, algorithm="makespan")
+    assert res.status == "solved"
+    assert res.makespan == res.lower_bound
+    assert res.makespan <= mapf_sat.solve(inst).makespan
+    assert mapf_sat.validate(inst, res.paths).valid
+
+
+def test_pebble_plans_keep_the_pebble_rules(fixtures):
+    inst = load(fixtures, "empty-8-8.map", "empty-8-8-random-1.scen", 12)
+    res = mapf_sat.solve(inst, model="pebble")
+    assert res.status == "solved"
+    assert mapf_sat.validate(inst, res.paths, model="pebble").valid
+    assert res.sum_of_costs >= optimum(inst)
+
+
+def test_a_timeout_is_a_limit_result_with_the_lower_bound(corridor):
+    started = time.monotonic()
+    res = mapf_sat.solve(corridor, timeout=0.5)
+    assert time.monotonic() - started < 5
+    assert res.status == "limit"
+    assert res.reason and res.stats["reason"] == res.reason
+    # Both agents need 5 steps; the lower bound is proven, at least xi0 = 10.
+    assert res.lower_bound >= 10
+    assert json.loads(res.to_json())["status"] == "limit"
+    # The best plan found, once the search keeps one; none can exist here.
+    assert res.paths == [] and res.sum_of_costs is None
+
+
+def test_a_limit_result_from_max_delta(fixtures):
+    inst = load(fixtures, "empty-8-8.map", "empty-8-8-random-1.scen", 12)
+    assert mapf_sat.solve(inst, max_delta=100).status == "solved"
+    corridor = mapf_sat.Instance(["...."], [(0, 0), (0, 3)], [(0, 3), (0, 0)])
+    res = mapf_sat.solve(corridor, max_delta=3)
+    assert res.status == "limit" and "max-delta" in res.reason
+
+
+def test_an_unreachable_goal_is_unsolvable():
+    inst = mapf_sat.Instance(["..@.."], [(0, 0)], [(0, 4)])
+    res = mapf_sat.solve(inst)
+    assert res.status == "unsolvable"
+    assert res.paths == [] and res.lower_bound is None
+    assert "(4,0)" in res.reason or "unreachable" in res.reason or res.reason
+    with pytest.raises(ValueError):
+        res.to_json()
+
+
+def test_stats(fixtures):
+    # Two of these 30 agents need a Delta of 1: one UNSAT and one SAT iteration.
+    res = mapf_sat.solve(load(fixtures, "random-32-32-10.map", "random-32-32-10-random-1.scen", 30))
+    s = res.stats
+    assert s["solver"] == "embedded" and s["seconds"] >= 0
+    assert s["xi0"] == 719 and s["mu0"] == 53 and s["guarantee"] == "sum of costs optimal"
+    assert [it["answer"] for it in s["iterations"]] == ["UNSAT", "SAT"]
+    assert s["iterations"][-1]["variables"] > 0
+    assert s["engine"]["groups"] >= 1
+    assert "Result(status=\"solved\"" in repr(res)
+
+
+@pytest.mark.parametrize("fmt", ["json", "lacam", "eecbs", "tracker"])
+def test_write(tmp_path, fixtures, fmt):
+    scen = tmp_path / "empty-8-8-random-1.scen"
+    scen.write_text((fixtures / "empty-8-8-random-1.scen").read_text())
+    (tmp_path / "empty-8-8.map").write_text((fixtures / "empty-8-8.map").read_text())
+    inst = mapf_sat.Instance.from_movingai(None, scen, agents=5)
+    res = mapf_sat.solve(inst)
+    out = tmp_path / f"plan.{fmt}"
+    res.write(out, format=fmt)
+    text = out.read_text()
+    assert text
+    if fmt == "json":
+        assert text == res.to_json()
+
+
+def test_solver_processes(fixtures, corridor):
+    from conftest import has, require
+
+    require("kissat", has("kissat"))
+    inst = load(fixtures, "empty-8-8.map", "empty-8-8-random-1.scen", 8)
+    res = mapf_sat.solve(inst, solver="kissat")
+    assert res.status == "solved" and res.stats["solver"].startswith("kissat")
+    assert res.sum_of_costs == optimum(inst)
+    res = mapf_sat.solve(inst, solver="kissat -q {}")
+    assert res.sum_of_costs == optimum(inst)
+    assert mapf_sat.solve(corridor, solver="kissat", timeout=1).status == "limit"

@@ -1,0 +1,139 @@
+"""solve releases the GIL, and SIGINT stops a running solve with KeyboardInterrupt."""
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import threading
+import time
+
+import pytest
+
+import mapf_sat
+from conftest import CORRIDOR, CORRIDOR_GOALS, CORRIDOR_STARTS
+
+
+def test_the_main_thread_runs_during_a_solve_in_another(corridor):
+    started = time.monotonic()
+    res = []
+    solver = threading.Thread(target=lambda: res.append(mapf_sat.solve(corridor, timeout=1.5)))
+    solver.start()
+    time.sleep(0.3)  # the solve is under way
+    ticks = []
+    while solver.is_alive():
+        ticks.append(time.monotonic())
+        time.sleep(0.01)
+    solver.join()
+    assert res[0].status == "limit"
+    assert time.monotonic() - started >= 1.4
+    # The main thread kept waking up while the solve ran.
+    assert len(ticks) > 50
+
+
+def test_pure_python_progresses_during_a_solve_in_the_main_thread(corridor):
+    counter = [0]
+    stop = threading.Event()
+
+    def count():
+        while not stop.is_set():
+            counter[0] += 1  # pure Python: needs the GIL
+
+    t = threading.Thread(target=count)
+    t.start()
+    time.sleep(0.1)
+    before = counter[0]
+    mapf_sat.solve(corridor, timeout=1.0)
+    during = counter[0] - before
+    stop.set()
+    t.join()
+    assert during > 100_000
+
+
+CHILD = textwrap.dedent(
+    f"""
+    import sys, time
+    import mapf_sat
+    inst = mapf_sat.Instance({CORRIDOR!r}, {CORRIDOR_STARTS!r}, {CORRIDOR_GOALS!r})
+    solver = sys.argv[1] if len(sys.argv) > 1 else None
+    print("solving", flush=True)
+    try:
+        mapf_sat.solve(inst, solver=solver)
+    except KeyboardInterrupt:
+        print("interrupted", time.monotonic(), flush=True)
+    else:
+        print("not interrupted", flush=True)
+        sys.exit(1)
+    # The next solve runs: the interrupt is over.
+    res = mapf_sat.solve(mapf_sat.Instance(["...."], [(0, 0)], [(0, 3)]), solver=solver)
+    print("after", res.status, res.sum_of_costs, flush=True)
+    # And an uncaught one ends the script like any KeyboardInterrupt.
+    print("again", flush=True)
+    mapf_sat.solve(inst, solver=solver)
+    """
+)
+
+
+def interrupt_twice(extra_args=()):
+    child = subprocess.Popen(
+        [sys.executable, "-c", CHILD, *extra_args],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert child.stdout.readline().strip() == "solving"
+        time.sleep(1.5)
+        sent = time.monotonic()
+        child.send_signal(signal.SIGINT)
+        line = child.stdout.readline().split()
+        assert line[0] == "interrupted", line
+        assert float(line[1]) - sent < 1.0
+        assert child.stdout.readline().split() == ["after", "solved", "3"]
+        assert child.stdout.readline().strip() == "again"
+        time.sleep(1.0)
+        sent = time.monotonic()
+        child.send_signal(signal.SIGINT)
+        child.wait(timeout=10)
+        assert time.monotonic() - sent < 1.5
+    finally:
+        child.kill()
+        child.wait()
+    stderr = child.stderr.read()
+    assert "KeyboardInterrupt" in stderr, stderr
+    assert "panicked" not in stderr
+    assert child.returncode != 0
+
+
+def test_sigint_stops_a_solve_with_keyboardinterrupt():
+    interrupt_twice()
+
+
+def test_sigint_stops_a_solver_process():
+    from conftest import has, require
+
+    require("kissat", has("kissat"))
+    interrupt_twice(["kissat"])
+
+
+def test_a_handler_that_does_not_raise_lets_the_solve_go_on():
+    script = CHILD.split('print("solving"')[0] + textwrap.dedent(
+        """
+        import signal
+        seen = []
+        signal.signal(signal.SIGINT, lambda *a: seen.append(1))
+        print("solving", flush=True)
+        res = mapf_sat.solve(inst, timeout=2.5)
+        print(res.status, len(seen), flush=True)
+        """
+    )
+    proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout.readline().strip() == "solving"
+        time.sleep(1.0)
+        proc.send_signal(signal.SIGINT)
+        assert proc.stdout.readline().split() == ["limit", "1"]
+        assert proc.wait(timeout=10) == 0
+    finally:
+        proc.kill()
+        proc.wait()

@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# The Python package's tests (docs/python.md): builds python/ with `pip install ./python`
+# into a fresh virtual environment (the release wheel, as users get it; its build cache
+# is python/target), with pytest, numpy and pogema, and runs python/tests/. The CLI
+# comparison uses target/debug/mapf-drive, which `cargo test` leaves behind (built here
+# if missing). A suite that collects no tests (pytest's exit code 5) fails. Under
+# CI=true a missing tool or solver fails the tests instead of skipping them.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$PWD
+started=$SECONDS
+python=${PYTHON:-python3}
+command -v "$python" >/dev/null \
+  || { echo "test-python.sh: $python not found (set PYTHON to a Python >= 3.9)" >&2; exit 1; }
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+"$python" -m venv "$work/venv" \
+  || { echo "test-python.sh: $python -m venv failed (install python3-venv)" >&2; exit 1; }
+pip=("$work/venv/bin/python" -m pip --disable-pip-version-check)
+"${pip[@]}" install --quiet ./python pytest numpy pogema
+[ -x target/debug/mapf-drive ] || cargo build --locked --bin mapf-drive
+export MAPF_DRIVE="$root/target/debug/mapf-drive"
+rc=0
+(cd python && "$work/venv/bin/python" -m pytest tests -q -p no:cacheprovider "$@") || rc=$?
+if [ "$rc" -eq 5 ]; then
+  echo "test-python.sh: pytest collected no tests" >&2
+  exit 1
+fi
+echo "test-python.sh: pytest exit $rc after $((SECONDS - started)) s" >&2
+exit "$rc"
