@@ -14,14 +14,25 @@ command -v "$python" >/dev/null \
   || { echo "test-python.sh: $python not found (set PYTHON to a Python >= 3.9)" >&2; exit 1; }
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-"$python" -m venv "$work/venv" \
-  || { echo "test-python.sh: $python -m venv failed (install python3-venv)" >&2; exit 1; }
+if ! "$python" -m venv "$work/venv" 2>/dev/null; then
+  # Debian ships venv's pip apart (python3-venv); install it as install-solvers.sh does.
+  command -v apt-get >/dev/null \
+    || { echo "test-python.sh: $python -m venv failed and there is no apt-get: install venv" >&2; exit 1; }
+  SUDO=""
+  [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq python3-venv >/dev/null
+  rm -rf "$work/venv"
+  "$python" -m venv "$work/venv"
+fi
 pip=("$work/venv/bin/python" -m pip --disable-pip-version-check)
 "${pip[@]}" install --quiet ./python pytest numpy pogema
 [ -x target/debug/mapf-drive ] || cargo build --locked --bin mapf-drive
 export MAPF_DRIVE="$root/target/debug/mapf-drive"
 rc=0
-(cd python && "$work/venv/bin/python" -m pytest tests -q -p no:cacheprovider "$@") || rc=$?
+# From the root, not python/: there the source folder mapf_sat/ (without the compiled
+# module) would shadow the installed package.
+"$work/venv/bin/pytest" python/tests -q -p no:cacheprovider -rs "$@" || rc=$?
 if [ "$rc" -eq 5 ]; then
   echo "test-python.sh: pytest collected no tests" >&2
   exit 1

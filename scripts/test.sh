@@ -20,3 +20,4 @@ cargo clippy --all-targets --locked -- -D warnings
 cargo test --locked
 cargo clippy --all-targets --locked --features cadical -- -D warnings
 cargo test --locked --features cadical --test tests -- certify cadical
+bash scripts/test-python.sh

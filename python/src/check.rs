@@ -63,23 +63,44 @@ pub fn validate(
     model: &str,
 ) -> PyResult<Validation> {
     let model = crate::model(model)?;
-    let paths = if paths.hasattr("paths")? && paths.hasattr("status")? { paths.getattr("paths")? } else { paths.clone() };
+    let paths = if paths.hasattr("paths")? && paths.hasattr("status")? {
+        paths.getattr("paths")?
+    } else {
+        paths.clone()
+    };
     let mut cells = Vec::new();
-    let iter = paths.try_iter().map_err(|_| InputError::new_err("paths: expected one sequence of (row, col) per agent"))?;
+    let iter = paths
+        .try_iter()
+        .map_err(|_| InputError::new_err("paths: expected one sequence of (row, col) per agent"))?;
     for (a, path) in iter.enumerate() {
         let path = path?;
-        let steps = path
-            .try_iter()
-            .map_err(|_| InputError::new_err(format!("paths[{a}]: expected a sequence of (row, col) pairs")))?;
-        cells.push(steps.enumerate().map(|(t, c)| pair(&format!("paths[{a}][{t}]"), &c?)).collect::<PyResult<Vec<_>>>()?);
+        let steps = path.try_iter().map_err(|_| {
+            InputError::new_err(format!("paths[{a}]: expected a sequence of (row, col) pairs"))
+        })?;
+        cells.push(
+            steps
+                .enumerate()
+                .map(|(t, c)| pair(&format!("paths[{a}][{t}]"), &c?))
+                .collect::<PyResult<Vec<_>>>()?,
+        );
     }
     let inner = &instance.inner;
     py.detach(|| {
         guard(|| {
             let file = plan_file(inner, &cells);
             Ok(match validator::check_file(inner, &file, model) {
-                Ok(r) => Validation { valid: true, sum_of_costs: Some(r.sum_of_costs), makespan: Some(r.makespan), error: None },
-                Err(v) => Validation { valid: false, sum_of_costs: None, makespan: None, error: Some(v.to_string()) },
+                Ok(r) => Validation {
+                    valid: true,
+                    sum_of_costs: Some(r.sum_of_costs),
+                    makespan: Some(r.makespan),
+                    error: None,
+                },
+                Err(v) => Validation {
+                    valid: false,
+                    sum_of_costs: None,
+                    makespan: None,
+                    error: Some(v.to_string()),
+                },
             })
         })
     })
@@ -103,7 +124,11 @@ fn plan_file(instance: &mapf_sat::Instance, cells: &[Vec<(i64, i64)>]) -> PlanFi
                 Some(v) => vertices.push(v),
                 None => {
                     if off.as_ref().is_none_or(|o| time < o.time) {
-                        let why = if inside { OffGraphWhy::Blocked } else { OffGraphWhy::Outside { width, height } };
+                        let why = if inside {
+                            OffGraphWhy::Blocked
+                        } else {
+                            OffGraphWhy::Outside { width, height }
+                        };
                         off = Some(OffGraph { agent, time, place: format!("({col},{row})"), why });
                     }
                     break;
@@ -136,10 +161,19 @@ pub fn encode(
     eps: Option<f64>,
     model: &str,
 ) -> PyResult<String> {
-    let algorithm = choice("algorithm", algorithm, &["optimal", "bounded", "unbounded", "makespan"], Algorithm::from_name)?;
+    let algorithm = choice(
+        "algorithm",
+        algorithm,
+        &["optimal", "bounded", "unbounded", "makespan"],
+        Algorithm::from_name,
+    )?;
     let eps_value = crate::solve::eps_of(algorithm, eps)?;
     let model_value = crate::model(model)?;
-    let mut argv = vec!["mapf_sat.encode".to_owned(), format!("delta={delta}"), format!("algorithm={}", algorithm.name())];
+    let mut argv = vec![
+        "mapf_sat.encode".to_owned(),
+        format!("delta={delta}"),
+        format!("algorithm={}", algorithm.name()),
+    ];
     if algorithm == Algorithm::Bounded {
         argv.push(format!("eps={eps_value}"));
     }
@@ -148,7 +182,10 @@ pub fn encode(
     py.detach(|| {
         guard(|| {
             let dist = Distances::new(inner).map_err(py_err)?;
-            let mu = dist.mu0().checked_add(delta).ok_or_else(|| pyo3::exceptions::PyValueError::new_err("delta too large"))?;
+            let mu = dist
+                .mu0()
+                .checked_add(delta)
+                .ok_or_else(|| pyo3::exceptions::PyValueError::new_err("delta too large"))?;
             let params = Params {
                 model: model_value,
                 algorithm,
@@ -159,7 +196,8 @@ pub fn encode(
                 one_position: false,
                 cardinality: mapf_sat::cardinality::Cardinality::default(),
             };
-            let enc = encoder::encode_at_most(inner, &dist, &params, encoder::DEFAULT_MAX_CLAUSES).map_err(py_err)?;
+            let enc = encoder::encode_at_most(inner, &dist, &params, encoder::DEFAULT_MAX_CLAUSES)
+                .map_err(py_err)?;
             let comments = header::comments("mapf_sat.encode", &argv, inner, &dist, &enc);
             let mut out = Vec::new();
             enc.cnf.write_dimacs(&comments, &mut out).map_err(|e| crate::os_err("<dimacs>", &e))?;

@@ -34,7 +34,11 @@ impl Instance {
     /// Raises InputError (a ValueError) for a ragged or empty grid, a start or goal
     /// outside the grid or on an obstacle, two agents sharing a start or a goal.
     #[new]
-    fn new(grid: &Bound<'_, PyAny>, starts: &Bound<'_, PyAny>, goals: &Bound<'_, PyAny>) -> PyResult<Instance> {
+    fn new(
+        grid: &Bound<'_, PyAny>,
+        starts: &Bound<'_, PyAny>,
+        goals: &Bound<'_, PyAny>,
+    ) -> PyResult<Instance> {
         let (height, width, passable) = grid_cells(grid)?;
         let starts = cells("starts", starts)?;
         let goals = cells("goals", goals)?;
@@ -53,10 +57,14 @@ impl Instance {
     /// with `file:line:` for a malformed one.
     #[staticmethod]
     #[pyo3(signature = (map, scen, agents = None))]
-    fn from_movingai(py: Python<'_>, map: Option<PathBuf>, scen: PathBuf, agents: Option<usize>) -> PyResult<Instance> {
-        let loaded = py.detach(|| {
-            guard(|| movingai::load(map.as_deref(), &scen, agents).map_err(input_err))
-        })?;
+    fn from_movingai(
+        py: Python<'_>,
+        map: Option<PathBuf>,
+        scen: PathBuf,
+        agents: Option<usize>,
+    ) -> PyResult<Instance> {
+        let loaded =
+            py.detach(|| guard(|| movingai::load(map.as_deref(), &scen, agents).map_err(input_err)))?;
         Ok(Instance { inner: Arc::new(loaded) })
     }
 
@@ -159,7 +167,9 @@ fn grid_cells(grid: &Bound<'_, PyAny>) -> PyResult<(usize, usize, Vec<bool>)> {
             })?;
             for (c, item) in items.enumerate() {
                 passable.push(!obstacle(&item?).ok_or_else(|| {
-                    InputError::new_err(format!("grid[{r}][{c}]: expected a bool (True = obstacle) or a number"))
+                    InputError::new_err(format!(
+                        "grid[{r}][{c}]: expected a bool (True = obstacle) or a number"
+                    ))
                 })?);
             }
         }
@@ -176,7 +186,9 @@ fn grid_cells(grid: &Bound<'_, PyAny>) -> PyResult<(usize, usize, Vec<bool>)> {
     }
     let Some(width) = width else { return Err(InputError::new_err("grid has no rows")) };
     if width > MAX_SIDE || height > MAX_SIDE {
-        return Err(InputError::new_err(format!("grid of {height}x{width} cells: at most {MAX_SIDE} per side")));
+        return Err(InputError::new_err(format!(
+            "grid of {height}x{width} cells: at most {MAX_SIDE} per side"
+        )));
     }
     Ok((height, width, passable))
 }
@@ -263,7 +275,9 @@ fn build(
     let mut seen: [HashMap<Vertex, usize>; 2] = [HashMap::new(), HashMap::new()];
     for (i, (&s, &g)) in starts.iter().zip(goals).enumerate() {
         let agent = Agent { start: vertex("starts", i, s)?, goal: vertex("goals", i, g)? };
-        for (k, (what, v, cell)) in [("starts", agent.start, s), ("goals", agent.goal, g)].into_iter().enumerate() {
+        for (k, (what, v, cell)) in
+            [("starts", agent.start, s), ("goals", agent.goal, g)].into_iter().enumerate()
+        {
             if let Some(first) = seen[k].insert(v, i) {
                 return Err(InputError::new_err(format!(
                     "{what}[{i}] = ({}, {}) is also {what}[{first}]",

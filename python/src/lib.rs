@@ -94,7 +94,12 @@ pub(crate) fn panic_err(payload: &(dyn std::any::Any + Send)) -> PyErr {
 }
 
 /// Returns a keyword's value as the library's enum, or `ValueError` naming the choices.
-pub(crate) fn choice<T>(keyword: &str, value: &str, names: &[&str], parse: impl Fn(&str) -> Option<T>) -> PyResult<T> {
+pub(crate) fn choice<T>(
+    keyword: &str,
+    value: &str,
+    names: &[&str],
+    parse: impl Fn(&str) -> Option<T>,
+) -> PyResult<T> {
     parse(value).ok_or_else(|| {
         let names = names.iter().map(|n| format!("{n:?}")).collect::<Vec<_>>().join(", ");
         PyValueError::new_err(format!("{keyword}={value:?}: expected one of {names}"))

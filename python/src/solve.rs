@@ -126,7 +126,11 @@ impl SolveResult {
     /// Returns the plan file in `format`.
     fn text(&self, format: OutputFormat) -> PyResult<String> {
         let plan = self.plan.as_ref().ok_or_else(|| {
-            PyValueError::new_err(format!("an {} result has no plan file: {}", self.status, self.reason.as_deref().unwrap_or("")))
+            PyValueError::new_err(format!(
+                "an {} result has no plan file: {}",
+                self.status,
+                self.reason.as_deref().unwrap_or("")
+            ))
         })?;
         guard(|| plan::write(plan, &self.instance, format).map_err(|e| py_err(e.into())))
     }
@@ -177,13 +181,22 @@ pub fn solve(
     model: &str,
     max_delta: Option<u32>,
 ) -> PyResult<SolveResult> {
-    let algorithm = choice("algorithm", algorithm, &["optimal", "bounded", "unbounded", "makespan"], Algorithm::from_name)?;
+    let algorithm = choice(
+        "algorithm",
+        algorithm,
+        &["optimal", "bounded", "unbounded", "makespan"],
+        Algorithm::from_name,
+    )?;
     let eps = eps_of(algorithm, eps)?;
     let model = crate::model(model)?;
     let timeout = match timeout {
         None => None,
         Some(t) if t.is_finite() && t > 0.0 => Some(Duration::from_secs_f64(t)),
-        Some(t) => return Err(PyValueError::new_err(format!("timeout={t}: expected a positive number of seconds or None"))),
+        Some(t) => {
+            return Err(PyValueError::new_err(format!(
+                "timeout={t}: expected a positive number of seconds or None"
+            )))
+        }
     };
     let spec = solver.unwrap_or_else(|| mapf_sat::solver::DEFAULT_SPEC.to_owned());
     let config = Config {
@@ -260,15 +273,20 @@ pub(crate) fn eps_of(algorithm: Algorithm, eps: Option<f64>) -> PyResult<Eps> {
         (Algorithm::Bounded, Some(x)) => Eps::from_f64(x)
             .ok_or_else(|| PyValueError::new_err(format!("eps={x}: expected a non-negative number"))),
         (_, None) => Ok(Eps::ZERO),
-        (a, Some(_)) => Err(PyValueError::new_err(format!(
-            "eps applies to algorithm=\"bounded\", not {:?}",
-            a.name()
-        ))),
+        (a, Some(_)) => {
+            Err(PyValueError::new_err(format!("eps applies to algorithm=\"bounded\", not {:?}", a.name())))
+        }
     }
 }
 
 /// Returns the Python result of a finished search.
-fn result(instance: &Instance, algorithm: Algorithm, eps: Eps, model: mapf_sat::Model, s: Searched) -> PyResult<SolveResult> {
+fn result(
+    instance: &Instance,
+    algorithm: Algorithm,
+    eps: Eps,
+    model: mapf_sat::Model,
+    s: Searched,
+) -> PyResult<SolveResult> {
     let mut stats = serde_json::json!({ "seconds": s.seconds, "solver": s.solver });
     let plan_of = |paths: Vec<Vec<u32>>, status: Status, lower_bound: u64, iterations: &[Iteration]| {
         let mut plan = Plan::new(paths);
@@ -280,7 +298,12 @@ fn result(instance: &Instance, algorithm: Algorithm, eps: Eps, model: mapf_sat::
             algorithm: Some(algorithm),
             eps: (algorithm == Algorithm::Bounded).then_some(eps),
         };
-        plan.meta = Meta { model: Some(model), solver: Some(s.solver.clone()), iterations: iterations.to_vec(), certified: None };
+        plan.meta = Meta {
+            model: Some(model),
+            solver: Some(s.solver.clone()),
+            iterations: iterations.to_vec(),
+            certified: None,
+        };
         plan
     };
     let base = SolveResult {
@@ -317,7 +340,8 @@ fn result(instance: &Instance, algorithm: Algorithm, eps: Eps, model: mapf_sat::
                 Some((paths, soc, makespan)) => (paths, Some(soc), Some(makespan)),
                 None => (Vec::new(), None, None),
             };
-            let plan = plan_of(paths.clone(), Status::Limit { reason: reason.clone() }, lower_bound, &iterations);
+            let plan =
+                plan_of(paths.clone(), Status::Limit { reason: reason.clone() }, lower_bound, &iterations);
             let res = SolveResult {
                 status: "limit",
                 paths: cells(instance, &paths),
@@ -330,7 +354,9 @@ fn result(instance: &Instance, algorithm: Algorithm, eps: Eps, model: mapf_sat::
             };
             (res, iterations, engine)
         }
-        Err(Error::Limit(reason)) => (SolveResult { status: "limit", reason: Some(reason), ..base }, Vec::new(), None),
+        Err(Error::Limit(reason)) => {
+            (SolveResult { status: "limit", reason: Some(reason), ..base }, Vec::new(), None)
+        }
         Err(Error::Unsolvable(reason)) => {
             (SolveResult { status: "unsolvable", reason: Some(reason), ..base }, Vec::new(), None)
         }
