@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# The Python package's tests (docs/python.md): builds python/ with `pip install ./python`
-# into a fresh virtual environment (the release wheel, as users get it; its build cache
-# is python/target), with pytest, numpy and pogema, and runs python/tests/. The CLI
+# The Python package's tests (docs/python.md): checks the glue crate's format and lints,
+# builds python/ with `pip install ./python` into a fresh virtual environment (the
+# release wheel, as users get it; its build cache is python/target), with pytest, numpy
+# and pogema, and runs python/tests/. The CLI
 # comparison uses target/debug/mapf-drive, which `cargo test` leaves behind (built here
 # if missing). A suite that collects no tests (pytest's exit code 5) fails. Under
 # CI=true a missing tool or solver fails the tests instead of skipping them.
@@ -25,6 +26,8 @@ if ! "$python" -m venv "$work/venv" 2>/dev/null; then
   rm -rf "$work/venv"
   "$python" -m venv "$work/venv"
 fi
+# The glue crate is its own workspace (python/Cargo.toml): format and lint it here.
+(cd python && cargo fmt --check && cargo clippy --locked --all-targets -- -D warnings)
 pip=("$work/venv/bin/python" -m pip --disable-pip-version-check)
 "${pip[@]}" install --quiet ./python pytest numpy pogema
 [ -x target/debug/mapf-drive ] || cargo build --locked --bin mapf-drive

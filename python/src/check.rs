@@ -47,8 +47,6 @@ impl Validation {
     }
 }
 
-/// validate(instance, paths, model="standard")
-///
 /// Checks a plan with the library's validator, which shares no code with the encoder.
 /// paths: one sequence of (row, col) per agent, t = 0 to its arrival (waits at the goal
 /// afterwards may be given; a Result is accepted too). Returns a Validation: valid,
@@ -123,7 +121,7 @@ fn plan_file(instance: &mapf_sat::Instance, cells: &[Vec<(i64, i64)>]) -> PlanFi
             match vertex {
                 Some(v) => vertices.push(v),
                 None => {
-                    if off.as_ref().is_none_or(|o| time < o.time) {
+                    if off.as_ref().map_or(true, |o| time < o.time) {
                         let why = if inside {
                             OffGraphWhy::Blocked
                         } else {
@@ -145,8 +143,6 @@ fn plan_file(instance: &mapf_sat::Instance, cells: &[Vec<(i64, i64)>]) -> PlanFi
     PlanFile { plan: Plan::new(paths), off_graph: off, line: None }
 }
 
-/// encode(instance, delta=0, algorithm="optimal", eps=None, model="standard")
-///
 /// Returns the MDD-SAT formula F(mu0 + delta, Delta') as DIMACS text, with the header
 /// comments mapf-encode writes (the variable map mapf-decode reads back). Raises
 /// ValueError for unknown keyword values or an instance with no plan (an unreachable

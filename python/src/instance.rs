@@ -25,8 +25,6 @@ pub struct Instance {
 
 #[pymethods]
 impl Instance {
-    /// Instance(grid, starts, goals)
-    ///
     /// grid: a list of str (MovingAI map rows: '.', 'G', 'S' free, anything else
     /// blocked) or a 2-D array of bool (numpy or nested lists), True = obstacle.
     /// starts, goals: sequences of (row, col), one per agent.
@@ -48,8 +46,6 @@ impl Instance {
         })
     }
 
-    /// Instance.from_movingai(map, scen, agents=None)
-    ///
     /// Reads a MovingAI .map and the first `agents` rows of a .scen (None: all). With
     /// map=None the map the scen names is looked up beside the scen and in ../maps/.
     ///

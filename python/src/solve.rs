@@ -96,7 +96,7 @@ impl SolveResult {
         self.text(OutputFormat::Json)
     }
 
-    /// write(path, format="json"): writes the plan file: "json" (mapf-sat's), "tracker"
+    /// Writes the plan file: "json" (mapf-sat's), "tracker"
     /// (MAPF Tracker CSV; needs a scen named <map>-<even|random>-<N>.scen), "lacam" or
     /// "eecbs". The file is replaced only once it is complete.
     #[pyo3(signature = (path, format = "json"))]
@@ -154,9 +154,6 @@ struct Searched {
     seconds: f64,
 }
 
-/// solve(instance, algorithm="optimal", eps=None, timeout=None, solver=None,
-/// model="standard", *, max_delta=None)
-///
 /// Runs the MDD-SAT search and returns a Result. algorithm: "optimal" (sum of costs
 /// optimal), "bounded" (within (1 + eps) of the optimum; eps defaults to 0.01),
 /// "unbounded" (valid, with a proven lower bound) or "makespan" (makespan optimal).
@@ -236,7 +233,7 @@ pub fn solve(
             let _ = done.send(());
             searched
         })
-        .map_err(|e| PyErr::from(e))?;
+        .map_err(PyErr::from)?;
     let mut interrupted = None;
     let mut finished = finished;
     loop {
