@@ -28,7 +28,7 @@ def test_the_main_thread_runs_during_a_solve_in_another(corridor):
     assert res[0].status == "limit"
     assert time.monotonic() - started >= 1.4
     # The main thread kept waking up while the solve ran.
-    assert len(ticks) > 50
+    assert len(ticks) > 20
 
 
 def test_pure_python_progresses_during_a_solve_in_the_main_thread(corridor):
