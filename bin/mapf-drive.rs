@@ -238,7 +238,7 @@ fn run(args: &Args) -> Result<u8> {
         Err(mapf_sat::Error::Stopped(mut partial)) => {
             // A signal stopped the search: what it found is still written (a second
             // signal stops that), and the exit code is still the signal's.
-            mapf_sat::interrupt::acknowledge();
+            mapf_sat::interrupt::clear();
             let certified = args
                 .certify
                 .certify
