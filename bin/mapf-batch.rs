@@ -10,7 +10,6 @@ use mapf_sat::error::{exit, Error, Result};
 use mapf_sat::plan::OutputFormat;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::time::Duration;
 
 /// Run many MAPF instances, each in its own mapf-drive process, into one results CSV.
 ///
@@ -28,8 +27,8 @@ use std::time::Duration;
 ///
 /// Exit codes: 0 every row written, 1 a plan was invalid (merge: rows contradict each
 /// other, nothing written, or rows are missing), 2 usage/input/I-O error (a malformed
-/// list is refused before anything runs), 130/143 interrupted by SIGINT/SIGTERM (the
-/// rows in flight are dropped; the rest are kept).
+/// list is refused before anything runs), 129/130/143 interrupted by
+/// SIGHUP/SIGINT/SIGTERM (the rows in flight are dropped; the rest are kept).
 #[derive(Parser, Debug)]
 #[command(name = "mapf-batch", version, about, long_about, max_term_width = 100)]
 #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
@@ -55,7 +54,7 @@ struct SourceArgs {
     #[arg(long, value_name = "FILES", num_args = 1.., conflicts_with = "list", requires = "agents")]
     scen: Vec<String>,
     /// With --scen: K, or the ladder A:B (every K) or A:B:STEP.
-    #[arg(long, value_name = "K", requires = "scen")]
+    #[arg(long, short = 'k', value_name = "K", requires = "scen")]
     agents: Option<String>,
     /// With --scen: the .map file (default: the map each scen names).
     #[arg(long, value_name = "FILE", requires = "scen")]
@@ -178,13 +177,7 @@ fn run(args: &RunArgs) -> Result<u8> {
     if let Some((i, n)) = args.shard {
         ladders = list::shard(ladders, i, n);
     }
-    let timeout = match args.timeout {
-        0.0 => None,
-        s if s.is_finite() && s > 0.0 => Some(Duration::from_secs_f64(s)),
-        s => {
-            return Err(Error::Usage(format!("--timeout must be a non-negative number of seconds, not {s}")))
-        }
-    };
+    let timeout = cli::seconds("--timeout", args.timeout)?;
     let jobs = usize::from(args.jobs);
     let memory = match args.memory {
         Some(0) => None,
@@ -201,15 +194,15 @@ fn run(args: &RunArgs) -> Result<u8> {
         _ if quiet => {}
         Event::Opened { kept, to_run, torn } => {
             if let Some(bytes) = torn {
-                eprintln!("mapf-batch: {name}: dropped a torn last line ({bytes} bytes) left by a run that was killed");
+                mapf_sat::diag!("mapf-batch: {name}: dropped a torn last line ({bytes} bytes) left by a run that was killed");
             }
-            eprintln!("mapf-batch: up to {to_run} rows to run into {name} ({kept} already there)");
+            mapf_sat::diag!("mapf-batch: up to {to_run} rows to run into {name} ({kept} already there)");
         }
-        Event::Row { done, row } => eprintln!("[{done}] {}", batch::progress_line(row)),
+        Event::Row { done, row } => mapf_sat::diag!("[{done}] {}", batch::progress_line(row)),
     });
     let summary = match summary {
         Err(Error::Interrupted(signal)) => {
-            eprintln!(
+            mapf_sat::diag!(
                 "mapf-batch: interrupted by {}: the rows written are kept in {name}, the ones in flight dropped; run the same command again to go on",
                 mapf_sat::interrupt::name(signal)
             );
@@ -218,7 +211,7 @@ fn run(args: &RunArgs) -> Result<u8> {
         s => s?,
     };
     if !quiet {
-        eprintln!("mapf-batch: {}", summary.line(&name));
+        mapf_sat::diag!("mapf-batch: {}", summary.line(&name));
     }
     Ok(if summary.invalid > 0 { exit::NO } else { exit::OK })
 }
@@ -230,12 +223,12 @@ fn merge(args: &MergeArgs) -> Result<u8> {
     };
     let merged = merge::merge_files(&args.files, expected.as_deref(), args.output.as_deref())?;
     for note in &merged.notes {
-        eprintln!("mapf-batch merge: note: {note}");
+        mapf_sat::diag!("mapf-batch merge: note: {note}");
     }
     for m in &merged.missing {
-        eprintln!("mapf-batch merge: missing: {m}");
+        mapf_sat::diag!("mapf-batch merge: missing: {m}");
     }
-    eprintln!("mapf-batch merge: {} rows, {} missing", merged.rows.len(), merged.missing.len());
+    mapf_sat::diag!("mapf-batch merge: {} rows, {} missing", merged.rows.len(), merged.missing.len());
     Ok(if merged.missing.is_empty() { exit::OK } else { exit::NO })
 }
 

@@ -31,8 +31,10 @@ use std::process::ExitCode;
 /// against every clause of the formula before a plan is written.
 ///
 /// Exit codes: 0 plan written, 1 the solver said UNSATISFIABLE (no plan within the
-/// formula's bounds), 2 usage/input/I-O error or a model that does not fit the formula,
-/// 4 the solver gave no answer (UNKNOWN / INDET), 130/143 interrupted.
+/// formula's bounds), 2 usage/input/I-O error, a formula header that does not fit its
+/// instance, or a model that does not fit the formula, 4 the solver gave no answer
+/// (UNKNOWN / INDET) or the formula is above --max-clauses, 129/130/143 interrupted by
+/// SIGHUP/SIGINT/SIGTERM.
 #[derive(Parser, Debug)]
 #[command(name = "mapf-decode", version, about, long_about, max_term_width = 100)]
 struct Args {
@@ -115,6 +117,7 @@ fn from_file(path: &Path, args: &InstanceArgs) -> Result<Formula> {
     }
     let given = args.scen.is_some() || args.graph.is_some();
     let instance = if given { args.load()? } else { instance_of(&h, path)? };
+    h.check(&name, instance.graph.num_vertices())?;
     if instance.fingerprint() != h.fingerprint {
         return Err(Error::Usage(format!(
             "{name} was written for instance {}, but this instance is {}: refusing a model of another formula",
@@ -153,6 +156,10 @@ fn run(args: &Args) -> Result<u8> {
         None => rebuilt(args)?,
     };
     plan::writable(&f.instance, args.format.format)?;
+    let mut inputs = f.instance.files();
+    inputs.extend(args.cnf.as_deref());
+    inputs.push(&args.answer);
+    let output = args.output.open(&inputs)?;
     let answer_name =
         if args.answer.as_os_str() == "-" { "<stdin>".to_owned() } else { args.answer.display().to_string() };
     let answer_text = read(&args.answer)?;
@@ -167,7 +174,7 @@ fn run(args: &Args) -> Result<u8> {
     let literals = match parsed.map_err(|e| bad_answer(e.to_string()))? {
         output::Outcome::Sat(lits) => lits,
         output::Outcome::Unsat => {
-            eprintln!("mapf-decode: UNSATISFIABLE: no plan within this formula's bounds");
+            mapf_sat::diag!("mapf-decode: UNSATISFIABLE: no plan within this formula's bounds");
             return Ok(exit::NO);
         }
         output::Outcome::Unknown(said) => {
@@ -176,7 +183,10 @@ fn run(args: &Args) -> Result<u8> {
     };
     let model =
         check::model(&f.cnf, &literals).map_err(|e| bad_answer(format!("not a model of {}: {e}", f.name)))?;
-    let paths = decode::paths(&f.var_map, &f.instance.graph, &model)?;
+    // The model is this run's input: one that gives no plan is a bad answer file (2),
+    // not a solver that failed under mapf-sat's watch (3).
+    let paths = decode::paths(&f.var_map, &f.instance.graph, &model)
+        .map_err(|e| bad_answer(format!("the model gives no plan: {e}")))?;
     let mut plan = Plan::new(paths);
     plan.claims = Claims {
         sum_of_costs: Some(plan.sum_of_costs()),
@@ -185,7 +195,7 @@ fn run(args: &Args) -> Result<u8> {
     };
     plan.meta = Meta { model: f.model, ..Meta::default() };
     let text = plan::write(&plan, &f.instance, args.format.format)?;
-    args.output.write(|out| out.write_all(text.as_bytes()))?;
+    output.write(|out| out.write_all(text.as_bytes()))?;
     Ok(exit::OK)
 }
 

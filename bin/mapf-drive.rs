@@ -12,7 +12,6 @@ use mapf_sat::plan::{self, Claims, Iteration, Meta, Plan, Status};
 use mapf_sat::search::{self, progress, Config, Engine, Event, Guarantee, Proof, Techniques};
 use mapf_sat::solver::{self, Solve};
 use std::process::ExitCode;
-use std::time::Duration;
 
 /// Find a plan for a MAPF instance with the MDD-SAT family and a SAT solver.
 ///
@@ -43,8 +42,8 @@ use std::time::Duration;
 /// failed, 4 limit reached (--timeout, --solver-timeout, --max-delta, --max-clauses; the
 /// output is then a limit result: "status": "limit", the proven lower bound, the best plan
 /// found if any),
-/// 5 plan written but its lower bound not certified (--certify), 130/143 interrupted by
-/// SIGINT/SIGTERM (the solver is killed, nothing is written).
+/// 5 plan written but its lower bound not certified (--certify), 129/130/143 interrupted
+/// by SIGHUP/SIGINT/SIGTERM (the solver is killed, no plan is written).
 #[derive(Parser, Debug)]
 #[command(name = "mapf-drive", version, about, long_about, max_term_width = 100)]
 struct Args {
@@ -111,18 +110,12 @@ struct Args {
     certify: cli::CertifyArgs,
 }
 
-fn seconds(flag: &str, s: f64) -> Result<Option<Duration>> {
-    match s {
-        0.0 => Ok(None),
-        s if s.is_finite() && s > 0.0 => Ok(Some(Duration::from_secs_f64(s))),
-        _ => Err(mapf_sat::Error::Usage(format!("{flag} must be a non-negative number of seconds, not {s}"))),
-    }
-}
-
 fn run(args: &Args) -> Result<u8> {
     let (algorithm, eps) = args.formula.algorithm()?;
     let instance = args.instance.load()?;
     plan::writable(&instance, args.format.format)?;
+    // Checked now, not after the search: a path that cannot be written fails at once.
+    let output = std::cell::Cell::new(Some(args.output.open(&instance.files())?));
     let mut solver = solver::from_spec(&args.solver)?;
     let config = Config {
         algorithm,
@@ -131,9 +124,9 @@ fn run(args: &Args) -> Result<u8> {
         amo: args.formula.amo,
         one_position: args.formula.one_position,
         cardinality: args.formula.cardinality,
-        timeout: seconds("--timeout", args.timeout)?,
+        timeout: cli::seconds("--timeout", args.timeout)?,
         solver_timeout: match args.solver_timeout {
-            Some(s) => seconds("--solver-timeout", s)?,
+            Some(s) => cli::seconds("--solver-timeout", s)?,
             None => None,
         },
         max_delta: args.max_delta,
@@ -166,7 +159,7 @@ fn run(args: &Args) -> Result<u8> {
     let mut certifier = Certifier::new(&mut exporter as &mut dyn Solve, args.certify.options()?)
         .map_err(|e| mapf_sat::Error::io("proof temp directory", e))?;
     if args.certify.certify && !certifier.solver_writes_proofs() {
-        eprintln!(
+        mapf_sat::diag!(
             "mapf-drive: warning: --certify: solver `{}` writes no DRAT proof, so this run will not be certified (use --solver kissat or cadical)",
             args.solver
         );
@@ -179,7 +172,7 @@ fn run(args: &Args) -> Result<u8> {
         }
         Event::Finished(it) => {
             ticker = None;
-            eprintln!("{}", progress::line(it));
+            mapf_sat::diag!("{}", progress::line(it));
         }
     });
     drop(ticker);
@@ -189,7 +182,7 @@ fn run(args: &Args) -> Result<u8> {
         found,
         |delta| records.iter().find(|r| r.delta == delta).map(|r| r.certified),
         |dir| {
-            eprintln!(
+            mapf_sat::diag!(
                 "mapf-drive: waiting for {}'s lock: another run is merging into its manifest",
                 dir.display()
             )
@@ -213,7 +206,9 @@ fn run(args: &Args) -> Result<u8> {
             certified,
         };
         let text = plan::write(&plan, &instance, args.format.format)?;
-        args.output.write(|out| out.write_all(text.as_bytes()))
+        let output =
+            output.take().ok_or_else(|| mapf_sat::Error::Usage("the plan is written once".into()))?;
+        output.write(|out| out.write_all(text.as_bytes()))
     };
     let mut outcome = match searched {
         Ok(outcome) => outcome,
@@ -229,35 +224,48 @@ fn run(args: &Args) -> Result<u8> {
             write_plan(paths, status, partial.lower_bound, &partial.iterations, certified)?;
             return Err(mapf_sat::Error::Stopped(partial));
         }
-        Err(e) => return Err(e),
+        Err(e) => {
+            // The formulas whose answers were known before a signal are whole files in
+            // the manifest: say so, since the plan is not written.
+            if let (Some(signal), Ok(Some(s))) = (mapf_sat::interrupt::pending(), &exported) {
+                if !s.written.is_empty() {
+                    mapf_sat::diag!(
+                        "mapf-drive: interrupted by {}: {}",
+                        mapf_sat::interrupt::name(signal),
+                        s.line()
+                    );
+                }
+            }
+            return Err(e);
+        }
     };
     let exported = exported?;
     let certified =
         args.certify.certify.then(|| certify_bound(&records, &outcome.proof, &mut outcome.iterations));
     write_plan(outcome.paths.clone(), Status::Solved, outcome.lower_bound, &outcome.iterations, certified)?;
     if !quiet {
-        eprintln!("{}", summary(&outcome));
+        mapf_sat::diag!("{}", summary(&outcome));
         if let Some(stats) = &outcome.engine {
-            eprintln!("engine: {stats}");
+            mapf_sat::diag!("engine: {stats}");
         }
         if let Some(s) = &exported {
-            eprintln!("{}", s.line());
+            mapf_sat::diag!("{}", s.line());
         }
     }
     match certified {
         Some(false) => {
-            eprintln!("mapf-drive: lower bound {} NOT certified:", outcome.lower_bound);
+            mapf_sat::diag!("mapf-drive: lower bound {} NOT certified:", outcome.lower_bound);
             if let Proof::Missing(why) = &outcome.proof {
-                eprintln!("  {why}");
+                mapf_sat::diag!("  {why}");
             }
             for line in certify::failures(&outcome.iterations) {
-                eprintln!("  {line}");
+                mapf_sat::diag!("  {line}");
             }
             return Ok(exit::NOT_CERTIFIED);
         }
         Some(true) if !quiet => {
             let from = proof_from(&outcome.proof, outcome.iterations.len()).unwrap_or_default();
-            eprintln!("{}", certify::certified_line(&outcome.iterations[from..], outcome.lower_bound))
+            mapf_sat::diag!("{}", certify::certified_line(&outcome.iterations[from..], outcome.lower_bound))
         }
         _ => {}
     }

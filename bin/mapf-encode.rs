@@ -18,7 +18,8 @@ use std::process::ExitCode;
 /// parameter and the variable map that mapf-decode reads back.
 ///
 /// Exit codes: 0 written, 1 no plan exists (a goal is unreachable), 2 usage, input or
-/// I/O error, 4 above --max-clauses, 130/143 interrupted (no output file is left).
+/// I/O error, 4 above --max-clauses, 129/130/143 interrupted by SIGHUP/SIGINT/SIGTERM (no
+/// output file is left).
 #[derive(Parser, Debug)]
 #[command(name = "mapf-encode", version, about, long_about, max_term_width = 100)]
 struct Args {
@@ -36,14 +37,15 @@ struct Args {
 fn run(args: &Args) -> Result<u8> {
     args.iteration.formula.algorithm()?;
     let instance = args.instance.load()?;
+    let output = args.output.open(&instance.files())?;
     let dist = Distances::new(&instance)?;
     let params = args.iteration.params(&dist)?;
     let enc = encode::encode_at_most(&instance, &dist, &params, args.iteration.formula.max_clauses)?;
     let argv: Vec<String> = std::env::args().collect();
     let comments = header::comments("mapf-encode", &argv, &instance, &dist, &enc);
-    args.output.write(|out| enc.cnf.write_dimacs(&comments, out))?;
+    output.write(|out| enc.cnf.write_dimacs(&comments, out))?;
     if args.stats {
-        eprint!("{}", encode::stats_table(&enc));
+        mapf_sat::diag_inline!("{}", encode::stats_table(&enc));
     }
     Ok(exit::OK)
 }

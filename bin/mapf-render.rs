@@ -6,6 +6,7 @@
 use clap::Parser;
 use mapf_sat::cli::{self, InstanceArgs, ModelArgs, OutputArgs, PlanFileArgs};
 use mapf_sat::error::{exit, Error, Result};
+use mapf_sat::output::{self, Output};
 use mapf_sat::render::{self, View};
 use mapf_sat::validate;
 use std::path::PathBuf;
@@ -25,7 +26,8 @@ use std::process::ExitCode;
 /// format mapf-validate reads (docs/plan.md).
 ///
 /// Exit codes: 0 drawn (an invalid plan too: a note on stderr names its first violation),
-/// 2 usage, input or I/O error (no output file is left).
+/// 2 usage, input or I/O error (no output file is left; -o and --png are both written or
+/// neither), 129/130/143 interrupted by SIGHUP/SIGINT/SIGTERM.
 #[derive(Parser, Debug)]
 #[command(name = "mapf-render", version, about, long_about, max_term_width = 100)]
 struct Args {
@@ -65,15 +67,33 @@ fn run(args: &Args) -> Result<u8> {
         (false, None) => View::Plan,
     };
     let instance = args.instance.load()?;
+    let mut inputs = instance.files();
+    inputs.push(&args.plan.plan);
+    // Both files are checked (and told apart) before anything is drawn.
+    let mut files = Vec::new();
+    if let Some(png) = &args.png {
+        files.push(("--png", png.as_path()));
+    }
+    let svg_to_file = args.output.output.as_deref().filter(|p| p.as_os_str() != "-");
+    if let Some(svg) = svg_to_file {
+        files.push(("-o", svg));
+    }
+    let mut opened = Output::open_all(&files, &inputs)?.into_iter();
+    let png_output = args.png.as_ref().and_then(|_| opened.next());
+    let svg_output = match (svg_to_file, &args.png) {
+        (Some(_), _) => opened.next(),
+        (None, Some(_)) if args.output.output.is_none() => None,
+        (None, _) => Some(Output::open(None, &[])?),
+    };
     let contents = args.plan.load(&instance)?;
     for note in &contents.notes {
-        eprintln!("mapf-render: note: {note}");
+        mapf_sat::diag!("mapf-render: note: {note}");
     }
     let file = contents.only()?;
     let model = args.model.model;
     let conflicts = validate::conflicts(&instance, &file, model);
     if let Err(violation) = validate::check_file(&instance, &file, model) {
-        eprintln!(
+        mapf_sat::diag!(
             "mapf-render: note: the plan is invalid: {violation}; {} collision(s) marked in red",
             conflicts.len()
         );
@@ -82,13 +102,13 @@ fn run(args: &Args) -> Result<u8> {
     // Everything is made before anything is written, and both files or neither.
     let png = args.png.as_ref().map(|_| render::png(&svg)).transpose()?;
     let mut outputs = Vec::new();
-    if let (Some(path), Some(png)) = (&args.png, &png) {
-        outputs.push((Some(path.as_path()), png.as_slice()));
+    if let (Some(output), Some(png)) = (png_output, &png) {
+        outputs.push((output, png.as_slice()));
     }
-    if args.output.output.is_some() || args.png.is_none() {
-        outputs.push((args.output.output.as_deref(), svg.as_bytes()));
+    if let Some(output) = svg_output {
+        outputs.push((output, svg.as_bytes()));
     }
-    cli::write_outputs(&outputs)?;
+    output::write_all(outputs)?;
     Ok(exit::OK)
 }
 

@@ -35,7 +35,7 @@ fn run(args: &Args) -> Result<u8> {
     let instance = args.instance.load()?;
     let contents = args.plan.load(&instance)?;
     for note in &contents.notes {
-        eprintln!("mapf-validate: note: {note}");
+        mapf_sat::diag!("mapf-validate: note: {note}");
     }
     let model = args.model.model;
     let mut lines = String::new();
@@ -43,7 +43,7 @@ fn run(args: &Args) -> Result<u8> {
     for file in &contents.plans {
         // Pebble plans are standard plans too; only the weaker check deserves a word.
         if file.plan.meta.model == Some(Model::Pebble) && model == Model::Standard {
-            eprintln!("mapf-validate: note: the plan says model pebble; checking only the standard rules (give --model pebble)");
+            mapf_sat::diag!("mapf-validate: note: the plan says model pebble; checking only the standard rules (give --model pebble)");
         }
         if let Some(line) = file.line {
             lines.push_str(&format!("{}:{line}: ", contents.path));

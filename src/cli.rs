@@ -8,11 +8,10 @@ use crate::distances::Distances;
 use crate::encode::Params;
 use crate::error::{exit, Error, Result};
 use crate::instance::{json, movingai, Instance};
-use crate::interrupt::Guarded;
 use crate::model::Model;
+use crate::output::Output;
 use crate::plan::{Contents, Format, OutputFormat};
 use clap::Args;
-use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -68,13 +67,33 @@ pub fn finish(program: &str, result: Result<u8>) -> ExitCode {
         // a killed solver): report the signal.
         Err(_) if crate::interrupt::pending().is_some() => {
             let signal = crate::interrupt::pending().unwrap_or(libc::SIGTERM);
-            eprintln!("{program}: interrupted by {}; nothing written", crate::interrupt::name(signal));
+            crate::diag!("{program}: interrupted by {}; no result written", crate::interrupt::name(signal));
             ExitCode::from(Error::Interrupted(signal).exit_code())
         }
         Err(e) => {
-            eprintln!("{program}: error: {e}");
+            crate::diag!("{program}: error: {e}");
             ExitCode::from(e.exit_code())
         }
+    }
+}
+
+/// The longest limit a flag takes, in seconds (about 31 years): beyond it a deadline
+/// could overflow the clock, and `0` already means no limit.
+pub const MAX_SECONDS: f64 = 1e9;
+
+/// Returns the limit `secs` of `flag` gives: `None` for 0 (no limit).
+///
+/// # Errors
+/// [`Error::Usage`] for a negative, non-finite or too large number (above
+/// [`MAX_SECONDS`]).
+pub fn seconds(flag: &str, secs: f64) -> Result<Option<std::time::Duration>> {
+    match secs {
+        0.0 => Ok(None),
+        s if s.is_finite() && s > 0.0 && s <= MAX_SECONDS => Ok(Some(std::time::Duration::from_secs_f64(s))),
+        s if s.is_finite() && s > MAX_SECONDS => Err(Error::Usage(format!(
+            "{flag} {s} is more than {MAX_SECONDS:e} seconds (31 years); give 0 for no limit"
+        ))),
+        s => Err(Error::Usage(format!("{flag} must be a non-negative number of seconds, not {s}"))),
     }
 }
 
@@ -146,12 +165,13 @@ pub struct OutputArgs {
 }
 
 impl OutputArgs {
-    /// Writes the result through `write` ([`write_output`]).
+    /// Returns the output, opened and checked now, before the work that makes it
+    /// ([`Output::open`]): refused if it is one of `inputs`.
     ///
     /// # Errors
-    /// As [`write_output`].
-    pub fn write(&self, write: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> Result<()> {
-        write_output(self.output.as_deref(), write)
+    /// As [`Output::open`].
+    pub fn open(&self, inputs: &[&Path]) -> Result<Output> {
+        Output::open(self.output.as_deref(), inputs)
     }
 }
 
@@ -210,7 +230,18 @@ impl IterationArgs {
     /// [`Error::Usage`] for contradicting flags or a makespan below mu0.
     pub fn params(&self, dist: &Distances) -> Result<Params> {
         let (algorithm, eps) = self.formula.algorithm()?;
-        let mu = self.makespan.unwrap_or(dist.mu0() + self.delta);
+        let mu = match self.makespan {
+            Some(mu) => mu,
+            None => dist.mu0().checked_add(self.delta).ok_or_else(|| {
+                Error::Usage(format!(
+                    "--delta {} is too large: mu0 + Delta = {} + {} is above the largest makespan {}",
+                    self.delta,
+                    dist.mu0(),
+                    self.delta,
+                    u32::MAX
+                ))
+            })?,
+        };
         if mu < dist.mu0() {
             return Err(Error::Usage(format!("--makespan {mu} is below mu0 = {}: no plan fits", dist.mu0())));
         }
@@ -224,104 +255,6 @@ impl IterationArgs {
             one_position: self.formula.one_position,
             cardinality: self.formula.cardinality.unwrap_or_default(),
         })
-    }
-}
-
-/// Writes output to `path` (stdout when `None` or `-`) through `write`.
-///
-/// A file is written to a temporary file beside it and renamed into place only when
-/// `write` succeeded, so an interrupted or failed run never leaves a truncated file
-/// that looks valid. A path that exists and is not a regular file (`/dev/null`, a
-/// FIFO, a terminal) is written to directly: renaming over it would replace the
-/// device with a file.
-///
-/// # Errors
-/// [`Error::Io`] naming the file (or `<stdout>`).
-pub fn write_output(path: Option<&Path>, write: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> Result<()> {
-    match path.filter(|p| p.as_os_str() != "-") {
-        None => {
-            let stdout = io::stdout();
-            let mut out = BufWriter::with_capacity(1 << 16, Guarded(stdout.lock()));
-            write(&mut out).and_then(|()| out.flush()).map_err(|e| Error::io("<stdout>", e))
-        }
-        Some(p) if std::fs::metadata(p).is_ok_and(|m| !m.is_file()) => {
-            let name = p.display().to_string();
-            let file =
-                std::fs::OpenOptions::new().write(true).open(p).map_err(|e| Error::io(name.clone(), e))?;
-            let mut out = BufWriter::with_capacity(1 << 16, file);
-            write(&mut out).and_then(|()| out.flush()).map_err(|e| Error::io(name, e))
-        }
-        Some(p) => Staged::write(p, write)?.commit(),
-    }
-}
-
-/// Returns whether [`write_output`] writes `path` through a temporary file: a regular
-/// file, or one that does not exist yet (not stdout, `-`, a device or a FIFO).
-fn is_file_output(path: Option<&Path>) -> bool {
-    path.is_some_and(|p| p.as_os_str() != "-" && !std::fs::metadata(p).is_ok_and(|m| !m.is_file()))
-}
-
-/// Writes several outputs as [`write_output`] does, all of the files or none: each file
-/// is written to its temporary file first, and they are renamed into place only when all
-/// of them are written. Outputs that are not files (stdout, a device) are written after.
-///
-/// # Errors
-/// [`Error::Io`] naming the first output that fails; if it is a file, no file is left.
-pub fn write_outputs(outputs: &[(Option<&Path>, &[u8])]) -> Result<()> {
-    let mut staged = Vec::new();
-    for &(path, bytes) in outputs {
-        if let Some(p) = path.filter(|_| is_file_output(path)) {
-            staged.push(Staged::write(p, |out| out.write_all(bytes))?);
-        }
-    }
-    // Renames within their own folders: once the temp files exist, these do not fail
-    // unless a folder goes away meanwhile.
-    for file in staged {
-        file.commit()?;
-    }
-    for &(path, bytes) in outputs.iter().filter(|(path, _)| !is_file_output(*path)) {
-        write_output(path, |out| out.write_all(bytes))?;
-    }
-    Ok(())
-}
-
-/// A file written whole to a temporary file beside it, not yet in place:
-/// [`Staged::commit`] renames it over its path; dropped uncommitted, it leaves nothing.
-pub struct Staged {
-    tmp: tempfile::NamedTempFile,
-    path: PathBuf,
-}
-
-impl Staged {
-    /// Returns `path`'s contents written through `write` to a temporary file beside it.
-    ///
-    /// # Errors
-    /// [`Error::Io`] naming `path` if the temporary file cannot be made or written.
-    pub fn write(path: &Path, write: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> Result<Staged> {
-        let name = path.display().to_string();
-        let dir = match path.parent() {
-            Some(d) if !d.as_os_str().is_empty() => d,
-            _ => Path::new("."),
-        };
-        let mut tmp = tempfile::Builder::new()
-            .prefix(".mapf-sat-")
-            .tempfile_in(dir)
-            .map_err(|e| Error::io(name.clone(), e))?;
-        {
-            let mut out = BufWriter::with_capacity(1 << 16, Guarded(tmp.as_file_mut()));
-            write(&mut out).and_then(|()| out.flush()).map_err(|e| Error::io(name, e))?;
-        }
-        Ok(Staged { tmp, path: path.to_owned() })
-    }
-
-    /// Renames the file into place.
-    ///
-    /// # Errors
-    /// [`Error::Io`] naming the path if the rename fails (the temporary file is removed).
-    pub fn commit(self) -> Result<()> {
-        let name = self.path.display().to_string();
-        self.tmp.persist(&self.path).map_err(|e| Error::io(name, e.error))?;
-        Ok(())
     }
 }
 
@@ -408,15 +341,7 @@ impl CertifyArgs {
         if !self.certify {
             return Ok(None);
         }
-        let timeout = match self.certify_timeout {
-            0.0 => None,
-            s if s.is_finite() && s > 0.0 => Some(std::time::Duration::from_secs_f64(s)),
-            s => {
-                return Err(Error::Usage(format!(
-                    "--certify-timeout must be a non-negative number of seconds, not {s}"
-                )))
-            }
-        };
+        let timeout = seconds("--certify-timeout", self.certify_timeout)?;
         let checker = crate::certify::Checker::new(&self.certify_checker)?;
         Ok(Some(crate::certify::Options { checker, timeout, temp_dir: None }))
     }

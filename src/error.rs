@@ -8,7 +8,7 @@
 //! | 3 | the SAT solver failed: crashed, was killed, printed garbage or a wrong model |
 //! | 4 | a limit was reached (time, iterations, formula size) before an answer |
 //! | 5 | `--certify`: the plan is written, but its lower bound is not certified |
-//! | 130 / 143 | interrupted by SIGINT / SIGTERM |
+//! | 129 / 130 / 143 | interrupted by SIGHUP / SIGINT / SIGTERM |
 //!
 //! A broken pipe on stdout is not an error: the reader has all it wanted, exit 0.
 
@@ -33,6 +33,8 @@ pub mod exit {
     pub const SIGINT: u8 = 130;
     /// Interrupted by SIGTERM.
     pub const SIGTERM: u8 = 143;
+    /// Interrupted by SIGHUP.
+    pub const SIGHUP: u8 = 129;
 }
 
 /// Everything that can stop a mapf-sat command.

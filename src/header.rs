@@ -130,9 +130,47 @@ pub struct Header {
     pub var_map: crate::decode::VarMap,
     /// Variables and clauses of the `family` lines, summed.
     pub family_totals: (u64, u64),
+    /// The line of each `layer` line: `layer_lines[a][t]`, as `var_map.layers[a][t]`.
+    pub layer_lines: Vec<Vec<usize>>,
 }
 
 impl Header {
+    /// Checks the variable map against the instance it is for: every layer's vertices
+    /// are the graph's, and every agent with layers has one per time `0..=mu`.
+    ///
+    /// # Errors
+    /// An [`InputError`](crate::instance::InputError) at the first layer line that
+    /// breaks this (a header edited by hand, or for another graph).
+    pub fn check(&self, path: &str, num_vertices: usize) -> Result<(), crate::instance::InputError> {
+        use crate::instance::{InputError, InputErrorKind};
+        let mu = self.param("mu").and_then(|m| m.parse::<usize>().ok());
+        for (a, layers) in self.var_map.layers.iter().enumerate() {
+            for (t, (_, vs)) in layers.iter().enumerate() {
+                if let Some(v) = vs.iter().find(|&&v| v as usize >= num_vertices) {
+                    return Err(InputError::at(
+                        path,
+                        self.layer_lines.get(a).and_then(|l| l.get(t)).copied().unwrap_or(0),
+                        InputErrorKind::Message(format!(
+                            "layer {t} of agent {a} names vertex {v}, but the instance has {num_vertices} vertices"
+                        )),
+                    ));
+                }
+            }
+            if let Some(mu) = mu.filter(|&mu| !layers.is_empty() && layers.len() != mu.saturating_add(1)) {
+                let line = self.layer_lines.get(a).and_then(|l| l.last()).copied().unwrap_or(0);
+                return Err(InputError::at(
+                    path,
+                    line,
+                    InputErrorKind::Message(format!(
+                        "agent {a} has layers 0..={}, but param mu is {mu}: layer lines are missing",
+                        layers.len() - 1
+                    )),
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// Returns the value of `param NAME`.
     #[must_use]
     pub fn param(&self, name: &str) -> Option<&str> {
@@ -220,6 +258,7 @@ pub fn parse(text: &str, path: &str) -> Result<Header, crate::instance::InputErr
                 // An agent without layer lines has an emptied MDD (the formula is UNSAT).
                 while h.var_map.layers.len() <= a {
                     h.var_map.layers.push(Vec::new());
+                    h.layer_lines.push(Vec::new());
                 }
                 let layers = &mut h.var_map.layers[a];
                 if t != layers.len() || first == 0 || i32::try_from(first).is_err() {
@@ -235,6 +274,9 @@ pub fn parse(text: &str, path: &str) -> Result<Header, crate::instance::InputErr
                     return Err(err(no, "a layer whose variables stay below 2147483647", body));
                 }
                 layers.push((first as i32, vs));
+                if let Some(lines) = h.layer_lines.get_mut(a) {
+                    lines.push(no);
+                }
             }
             _ => {}
         }
@@ -259,5 +301,6 @@ pub fn parse(text: &str, path: &str) -> Result<Header, crate::instance::InputErr
         ));
     }
     h.var_map.layers.resize(h.agents, Vec::new());
+    h.layer_lines.resize(h.agents, Vec::new());
     Ok(h)
 }

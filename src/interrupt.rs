@@ -1,11 +1,12 @@
-//! SIGINT and SIGTERM: noted by a handler, acted on by the code that is running.
+//! SIGINT, SIGTERM and SIGHUP: noted by a handler, acted on by the code that is running.
 //!
 //! After [`install`], a signal only sets a flag. The solver process runner polls it
 //! while it waits (and then kills the solver's process group), the embedded solver's
 //! stop callback checks it, the search checks it between iterations, and output
 //! writers check it between blocks; each unwinds with an error, so temp files are
 //! removed by their guards and no partial output is renamed into place. The binaries
-//! exit with 128 + the signal number (130 for SIGINT, 143 for SIGTERM).
+//! exit with 128 + the signal number (130 for SIGINT, 143 for SIGTERM, 129 for SIGHUP:
+//! a closed terminal or a logged-out ssh session stops a run as cleanly as Ctrl-C).
 
 use std::sync::atomic::{AtomicI32, Ordering};
 
@@ -15,10 +16,10 @@ extern "C" fn note(signal: libc::c_int) {
     SIGNAL.store(signal, Ordering::SeqCst);
 }
 
-/// Makes SIGINT and SIGTERM set the flag instead of ending the process.
+/// Makes SIGINT, SIGTERM and SIGHUP set the flag instead of ending the process.
 pub fn install() {
     let handler: extern "C" fn(libc::c_int) = note;
-    for signal in [libc::SIGINT, libc::SIGTERM] {
+    for signal in [libc::SIGINT, libc::SIGTERM, libc::SIGHUP] {
         // SAFETY: the handler only stores to an atomic, which is async-signal-safe;
         // the sigaction struct is fully initialised before the call.
         unsafe {
@@ -46,6 +47,7 @@ pub fn name(signal: i32) -> &'static str {
     match signal {
         libc::SIGINT => "SIGINT",
         libc::SIGTERM => "SIGTERM",
+        libc::SIGHUP => "SIGHUP",
         _ => "a signal",
     }
 }

@@ -66,6 +66,26 @@ impl Mdd {
         Mdd { goal, window, layers }
     }
 
+    /// Returns the number of nodes [`Mdd::build`] would make for these arguments, in
+    /// time linear in the vertices and without building it (`None`: the MDD would be
+    /// empty), so a formula too large to build is refused before its memory is asked for.
+    #[must_use]
+    pub fn count(from_start: &[u32], to_goal: &[u32], goal: Vertex, window: u32, mu: u32) -> Option<u64> {
+        let window = window.min(mu);
+        if from_start.get(goal as usize).map_or(true, |&d| d > window) {
+            return None;
+        }
+        let below: u64 = from_start
+            .iter()
+            .zip(to_goal)
+            .filter(|&(&ds, &dg)| {
+                ds != u32::MAX && dg != u32::MAX && u64::from(ds) + u64::from(dg) <= u64::from(window)
+            })
+            .map(|(&ds, &dg)| u64::from((window - dg + 1).min(window).saturating_sub(ds)))
+            .sum();
+        Some(below + u64::from(mu - window) + 1)
+    }
+
     /// Returns whether no path fits the window (the formula is then unsatisfiable).
     #[must_use]
     pub fn is_empty(&self) -> bool {

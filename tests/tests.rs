@@ -34,3 +34,5 @@ mod formats;
 mod render;
 // batch: mapf-batch with the real mapf-drive: resume, locks, faults, shards, parallel, Slurm.
 mod batch;
+// reliability: issue 18's edges: huge numbers, output files, stderr, SIGHUP, exit codes.
+mod reliability;

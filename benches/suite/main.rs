@@ -364,7 +364,7 @@ fn main() -> ExitCode {
         if let Some(path) = &args.tracker {
             let rows: Vec<tracker::Row> = rows.into_values().collect();
             let text = tracker::write(&rows);
-            match mapf_sat::cli::write_output(Some(path), |out| out.write_all(text.as_bytes())) {
+            match mapf_sat::output::write_output(Some(path), |out| out.write_all(text.as_bytes())) {
                 Ok(()) => eprintln!("suite: wrote {} ({} tracker rows)", path.display(), rows.len()),
                 Err(e) => eprintln!("suite: error: {e}"),
             }

@@ -34,6 +34,23 @@ pub struct Merged {
 /// The contradictions found (see the module documentation), one sentence each.
 pub fn merge(files: Vec<(String, Vec<Row>)>, expected: Option<&[Ladder]>) -> Result<Merged, Vec<String>> {
     let mut merged = Merged::default();
+    // One file spelled two ways (`./x.scen`, `x.scen`, `/abs/x.scen`) is one row: every
+    // spelling becomes the first one seen, the list's first.
+    let mut spellings = Spellings::default();
+    for task in expected.into_iter().flatten().flat_map(|l| &l.rungs) {
+        spellings.respell(&mut task.key.scen.clone());
+        spellings.respell(&mut task.key.map.clone());
+    }
+    let files: Vec<(String, Vec<Row>)> = files
+        .into_iter()
+        .map(|(name, mut rows)| {
+            for row in &mut rows {
+                spellings.respell(&mut row.key.scen);
+                spellings.respell(&mut row.key.map);
+            }
+            (name, rows)
+        })
+        .collect();
     // Row i of a file is on its line i + 2 (after the header).
     let every: Vec<(Row, String)> = files
         .into_iter()
@@ -55,6 +72,17 @@ pub fn merge(files: Vec<(String, Vec<Row>)>, expected: Option<&[Ladder]>) -> Res
             }
             Some((first, there)) if same_answer(first, &row) => {
                 merged.notes.push(format!("{}: given twice ({there}, {here}); kept once", row.key));
+            }
+            // A solved row is kept over a limit or error row of the same key, whichever
+            // file came first: it is the better answer, and no contradiction (checked above).
+            Some((first, there))
+                if row.outcome.status() == Status::Solved && first.outcome.status() != Status::Solved =>
+            {
+                merged.notes.push(format!(
+                    "{}: given twice with different answers ({there}, {here}); kept {here}'s, the solved one",
+                    row.key
+                ));
+                by_key.insert(row.key.clone(), (row, here));
             }
             Some((_, there)) => merged.notes.push(format!(
                 "{}: given twice with different answers ({there}, {here}); kept {there}'s",
@@ -109,6 +137,18 @@ pub fn merge_files(
     expected: Option<&[Ladder]>,
     output: Option<&Path>,
 ) -> crate::error::Result<Merged> {
+    let inputs: Vec<&Path> = paths.iter().map(PathBuf::as_path).collect();
+    let out = crate::output::Output::open(output, &inputs)?;
+    // A batch still running into the output holds its lock: replacing the file would
+    // send its next rows to the replaced one.
+    let _lock = match output.filter(|p| std::fs::metadata(p).is_ok_and(|m| m.is_file())) {
+        Some(p) => {
+            let name = p.display().to_string();
+            let file = std::fs::File::open(p).map_err(|e| crate::Error::io(name.clone(), e))?;
+            Some(crate::lock::Lock::try_exclusive(file, p)?.ok_or(BatchError::Locked { path: name })?)
+        }
+        None => None,
+    };
     let mut files = Vec::new();
     let mut notes = Vec::new();
     for path in paths {
@@ -122,8 +162,28 @@ pub fn merge_files(
     let mut merged = merge(files, expected).map_err(BatchError::Contradictions)?;
     notes.append(&mut merged.notes);
     merged.notes = notes;
-    crate::cli::write_output(output, |out| out.write_all(results::text(&merged.rows).as_bytes()))?;
+    out.write(|out| out.write_all(results::text(&merged.rows).as_bytes()))?;
     Ok(merged)
+}
+
+/// The first spelling seen of each file a key names.
+#[derive(Default)]
+struct Spellings(HashMap<PathBuf, String>);
+
+impl Spellings {
+    /// Replaces `path` by the first spelling seen of the same file (the same canonical
+    /// path, or for a file that does not exist, the same path without `.` parts).
+    fn respell(&mut self, path: &mut String) {
+        if path.is_empty() {
+            return;
+        }
+        let p = Path::new(path.as_str());
+        let canonical = std::fs::canonicalize(p).unwrap_or_else(|_| p.components().collect());
+        let first = self.0.entry(canonical).or_insert_with(|| path.clone());
+        if first != path {
+            path.clone_from(first);
+        }
+    }
 }
 
 /// Returns whether two rows give the same answer (status and claims).

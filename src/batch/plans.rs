@@ -62,7 +62,7 @@ impl Plans {
                 plan::write(&plan, &instance, format)?
             }
         };
-        crate::cli::write_output(Some(&self.path(task)), |out| out.write_all(text.as_bytes()))
+        crate::output::write_output(Some(&self.path(task)), |out| out.write_all(text.as_bytes()))
     }
 }
 

@@ -188,7 +188,11 @@ impl Nodes<'_> {
 pub fn build_mdds(instance: &Instance, dist: &Distances, params: &Params) -> Result<Vec<Mdd>> {
     let mut mdds = Vec::with_capacity(instance.agents.len());
     for (a, agent) in instance.agents.iter().enumerate() {
-        let window = if params.algorithm.full_windows() { params.mu } else { dist.xi0_of(a) + params.delta };
+        let window = if params.algorithm.full_windows() {
+            params.mu
+        } else {
+            dist.xi0_of(a).saturating_add(params.delta)
+        };
         let mdd = Mdd::build(dist.from_start(a), dist.to_goal(a), agent.goal, window, params.mu);
         if mdd.is_empty() {
             return Err(Error::Usage(format!(
@@ -241,14 +245,53 @@ pub const DEFAULT_MAX_CLAUSES: u64 = 200_000_000;
 #[must_use]
 pub fn clause_estimate(mdds: &[Mdd], params: &Params) -> u64 {
     let nodes: u64 = mdds.iter().map(|m| m.num_nodes() as u64).sum();
+    estimate(nodes, mdds.len() as u64, params)
+}
+
+/// Returns [`clause_estimate`] for `agents` MDDs of `nodes` nodes in all (saturating:
+/// an estimate past `u64::MAX` is `u64::MAX`).
+fn estimate(nodes: u64, agents: u64, params: &Params) -> u64 {
     let per_node = if params.one_position { 6 } else { 4 };
-    let agents = mdds.len() as u64;
-    let cost_vars = agents * u64::from(params.delta);
+    let cost_vars = agents.saturating_mul(u64::from(params.delta));
     let card = params.delta_prime.map_or(0, |k| {
         let k = k.min(cost_vars);
-        (2 * cost_vars * k + cost_vars).max(agents * (k + 1) * (k + 1))
+        let k1 = k.saturating_add(1);
+        (cost_vars.saturating_mul(k).saturating_mul(2).saturating_add(cost_vars))
+            .max(agents.saturating_mul(k1).saturating_mul(k1))
     });
-    nodes * per_node + 2 * agents + card
+    nodes.saturating_mul(per_node).saturating_add(2 * agents).saturating_add(card)
+}
+
+/// MDD nodes below which [`check_size_before`] leaves the decision to [`check_size`]
+/// (64 MiB of vertex ids: built in well under a second).
+const PRE_CHECK_NODES: u64 = 1 << 24;
+
+/// Returns an error when the formula's [`clause_estimate`], counted from the MDDs'
+/// sizes before any is built ([`Mdd::count`]), is more than twice `max` and the MDDs
+/// would take more than [`PRE_CHECK_NODES`] nodes: a makespan or Delta of billions is
+/// refused before its memory is asked for. The count is taken before settling (which
+/// removes nodes), so it can only be above the exact estimate; below either threshold
+/// the MDDs are built and [`check_size`] decides on the exact numbers.
+fn check_size_before(instance: &Instance, dist: &Distances, params: &Params, max: u64) -> Result<()> {
+    let mut nodes = 0u64;
+    for a in 0..instance.agents.len() {
+        let window = if params.algorithm.full_windows() {
+            params.mu
+        } else {
+            dist.xi0_of(a).saturating_add(params.delta)
+        };
+        let count =
+            Mdd::count(dist.from_start(a), dist.to_goal(a), instance.agents[a].goal, window, params.mu);
+        nodes = nodes.saturating_add(count.unwrap_or(0));
+    }
+    let estimate = estimate(nodes, instance.agents.len() as u64, params);
+    if nodes > PRE_CHECK_NODES && estimate / 2 > max {
+        return Err(Error::Limit(format!(
+            "the formula for Delta = {} would have about {estimate} clauses ({nodes} MDD nodes), above --max-clauses {max}",
+            params.delta
+        )));
+    }
+    Ok(())
 }
 
 /// Returns an error when [`clause_estimate`] exceeds `max`.
@@ -291,6 +334,7 @@ pub fn encode_at_most(
     params: &Params,
     max_clauses: u64,
 ) -> Result<Encoding> {
+    check_size_before(instance, dist, params, max_clauses)?;
     let mdds = build_mdds(instance, dist, params)?;
     check_size(&mdds, params, max_clauses)?;
     Ok(encode_mdds(instance, dist, params, mdds))

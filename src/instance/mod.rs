@@ -56,6 +56,16 @@ pub struct Instance {
 }
 
 impl Instance {
+    /// Returns the files the instance was read from (none for one built in memory).
+    #[must_use]
+    pub fn files(&self) -> Vec<&std::path::Path> {
+        match &self.origin {
+            Origin::MovingAi { map, scen } => vec![map.as_path(), scen.as_path()],
+            Origin::Json { path } => vec![path.as_path()],
+            Origin::Memory => Vec::new(),
+        }
+    }
+
     /// Returns a 16-hex-digit fingerprint of the graph and the agents (FNV-1a, 64 bit).
     ///
     /// Equal graphs with equal agents have equal fingerprints whatever file they came

@@ -42,11 +42,11 @@ impl Ticker {
             std::thread::spawn(move || {
                 let t0 = Instant::now();
                 while !stop.load(Ordering::Relaxed) {
-                    eprint!("\r{label}  solving {:.1}s ", t0.elapsed().as_secs_f64());
+                    crate::diag_inline!("\r{label}  solving {:.1}s ", t0.elapsed().as_secs_f64());
                     let _ = std::io::stderr().flush();
                     std::thread::sleep(Duration::from_millis(200));
                 }
-                eprint!("\r\x1b[2K");
+                crate::diag_inline!("\r\x1b[2K");
             })
         });
         Ticker { stop, handle }

@@ -1,0 +1,299 @@
+//! Output files: the one discipline every binary and `mapf-batch` writes results by.
+//!
+//! An [`Output`] is opened before any long work starts ([`Output::open`]), so a path
+//! that cannot be created fails at once, not after an hour of search. For a file it
+//! then holds a temporary file beside the target (in the target's folder, so the final
+//! rename is atomic), and the result is written there and renamed over the target only
+//! when complete ([`Output::write`]); dropped uncommitted (an error, SIGINT, SIGTERM,
+//! SIGHUP: see [`crate::interrupt`]), it removes the temporary file.
+//!
+//! # Guarantees
+//! - A new file gets the mode `0666` less the umask, like any file a shell redirection
+//!   makes; a file being replaced keeps its mode.
+//! - A symlink is written through: its target is replaced, the link stays.
+//! - A path that exists and is not a regular file (`/dev/null`, a FIFO, a terminal) is
+//!   written to directly; renaming over it would replace the device with a file.
+//! - An output that is one of the run's inputs (the same device and inode, whatever the
+//!   spelling) is refused before anything is written.
+//! - `None` or `-` is stdout; a broken pipe there is the caller's to treat as success
+//!   (see [`crate::cli::finish`]).
+
+use crate::error::{Error, Result};
+use crate::interrupt::Guarded;
+use std::io::{self, BufWriter, Write};
+use std::os::unix::fs::{MetadataExt, PermissionsExt};
+use std::path::{Path, PathBuf};
+
+/// Where a result goes, opened and checked before the work that makes it.
+#[derive(Debug)]
+pub struct Output {
+    kind: Kind,
+}
+
+#[derive(Debug)]
+enum Kind {
+    Stdout,
+    /// An existing file that is not a regular file: written in place.
+    Direct {
+        path: PathBuf,
+        name: String,
+    },
+    /// A regular file (or a new one): a temporary file beside `target`.
+    File {
+        tmp: tempfile::NamedTempFile,
+        target: PathBuf,
+        name: String,
+        mode: Option<u32>,
+    },
+}
+
+/// Returns the path `path` names once its symlinks are followed (the link's target, or
+/// `path` itself); a dangling link gives the file the link would create.
+fn resolve(path: &Path) -> PathBuf {
+    let mut p = path.to_path_buf();
+    // A loop of links fails to open later with its own error (ELOOP).
+    for _ in 0..40 {
+        match std::fs::read_link(&p) {
+            Ok(to) if to.is_absolute() => p = to,
+            Ok(to) => p = p.parent().map_or_else(|| to.clone(), |d| d.join(&to)),
+            Err(_) => break,
+        }
+    }
+    p
+}
+
+/// Returns whether `a` and `b` are the same file (device and inode).
+fn same_file(a: &std::fs::Metadata, b: &std::fs::Metadata) -> bool {
+    a.dev() == b.dev() && a.ino() == b.ino()
+}
+
+/// Returns the folder a file at `path` lives in (`.` for a bare name).
+fn folder(path: &Path) -> &Path {
+    match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    }
+}
+
+impl Output {
+    /// Returns the output `path` names (stdout for `None` or `-`), checked now: a file's
+    /// temporary file is created beside it, and an output that is one of `inputs` is
+    /// refused.
+    ///
+    /// # Errors
+    /// [`Error::Usage`] when the output is one of `inputs`, or two outputs are one file
+    /// ([`Output::open_all`]); [`Error::Io`] naming the path if its temporary file cannot
+    /// be created (a missing folder, no permission).
+    pub fn open(path: Option<&Path>, inputs: &[&Path]) -> Result<Output> {
+        let Some(path) = path.filter(|p| p.as_os_str() != "-") else {
+            return Ok(Output { kind: Kind::Stdout });
+        };
+        let name = path.display().to_string();
+        let existing = std::fs::metadata(path).ok();
+        if let Some(meta) = &existing {
+            for input in inputs.iter().filter(|i| i.as_os_str() != "-") {
+                if std::fs::metadata(input).is_ok_and(|m| same_file(&m, meta)) {
+                    return Err(Error::Usage(format!(
+                        "refusing to write {name}: it is the input {}",
+                        input.display()
+                    )));
+                }
+            }
+        }
+        match existing {
+            Some(meta) if !meta.is_file() => {
+                Ok(Output { kind: Kind::Direct { path: path.to_owned(), name } })
+            }
+            _ => {
+                let target = resolve(path);
+                let tmp = tempfile::Builder::new()
+                    .prefix(".mapf-sat-")
+                    .suffix(".tmp")
+                    // The kernel applies the umask to this mode, as for any new file.
+                    .permissions(std::fs::Permissions::from_mode(0o666))
+                    .tempfile_in(folder(&target))
+                    .map_err(|e| Error::io(name.clone(), e))?;
+                let mode = existing.map(|m| m.permissions().mode() & 0o7777);
+                Ok(Output { kind: Kind::File { tmp, target, name, mode } })
+            }
+        }
+    }
+
+    /// Returns the outputs `paths` name, each opened as [`Output::open`] does.
+    ///
+    /// # Errors
+    /// As [`Output::open`], and [`Error::Usage`] when two of them are the same file.
+    pub fn open_all(paths: &[(&str, &Path)], inputs: &[&Path]) -> Result<Vec<Output>> {
+        for (i, (flag, p)) in paths.iter().enumerate() {
+            for (other, q) in &paths[..i] {
+                let same = resolve(p) == resolve(q)
+                    || std::fs::metadata(p)
+                        .ok()
+                        .zip(std::fs::metadata(q).ok())
+                        .is_some_and(|(a, b)| same_file(&a, &b) && a.is_file());
+                if same {
+                    return Err(Error::Usage(format!(
+                        "{other} and {flag} name the same file {}",
+                        p.display()
+                    )));
+                }
+            }
+        }
+        paths.iter().map(|(_, p)| Output::open(Some(p), inputs)).collect()
+    }
+
+    /// Returns the name the output goes by in messages (`<stdout>` for stdout).
+    #[must_use]
+    pub fn name(&self) -> &str {
+        match &self.kind {
+            Kind::Stdout => "<stdout>",
+            Kind::Direct { name, .. } | Kind::File { name, .. } => name,
+        }
+    }
+
+    /// Returns whether the output is a file written through a temporary file.
+    #[must_use]
+    pub fn is_file(&self) -> bool {
+        matches!(self.kind, Kind::File { .. })
+    }
+
+    /// Writes the result through `write` and, for a file, renames it into place.
+    ///
+    /// # Errors
+    /// [`Error::Io`] naming the output; a file is then left as it was.
+    pub fn write(self, write: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> Result<()> {
+        self.stage(write)?.commit()
+    }
+
+    /// Writes the result through `write` without putting a file in place yet: the
+    /// returned [`Staged`] does that ([`Staged::commit`]), or dropped, removes it.
+    /// Stdout and devices are written now.
+    ///
+    /// # Errors
+    /// [`Error::Io`] naming the output.
+    pub fn stage(self, write: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> Result<Staged> {
+        match self.kind {
+            Kind::Stdout => {
+                let stdout = io::stdout();
+                let mut out = BufWriter::with_capacity(1 << 16, Guarded(stdout.lock()));
+                write(&mut out).and_then(|()| out.flush()).map_err(|e| Error::io("<stdout>", e))?;
+                Ok(Staged(None))
+            }
+            Kind::Direct { path, name } => {
+                let file = std::fs::OpenOptions::new()
+                    .write(true)
+                    .open(&path)
+                    .map_err(|e| Error::io(name.clone(), e))?;
+                let mut out = BufWriter::with_capacity(1 << 16, Guarded(file));
+                write(&mut out).and_then(|()| out.flush()).map_err(|e| Error::io(name, e))?;
+                Ok(Staged(None))
+            }
+            Kind::File { mut tmp, target, name, mode } => {
+                {
+                    let mut out = BufWriter::with_capacity(1 << 16, Guarded(tmp.as_file_mut()));
+                    write(&mut out).and_then(|()| out.flush()).map_err(|e| Error::io(name.clone(), e))?;
+                }
+                if let Some(mode) = mode {
+                    tmp.as_file()
+                        .set_permissions(std::fs::Permissions::from_mode(mode))
+                        .map_err(|e| Error::io(name.clone(), e))?;
+                }
+                Ok(Staged(Some((tmp, target, name))))
+            }
+        }
+    }
+}
+
+/// A file written whole to its temporary file, not yet in place: [`Staged::commit`]
+/// renames it over its target; dropped uncommitted, it leaves nothing.
+#[derive(Debug)]
+pub struct Staged(Option<(tempfile::NamedTempFile, PathBuf, String)>);
+
+impl Staged {
+    /// Renames the file into place (nothing to do for stdout or a device).
+    ///
+    /// # Errors
+    /// [`Error::Io`] naming the output if the rename fails (the temporary file is
+    /// removed).
+    pub fn commit(self) -> Result<()> {
+        if let Some((tmp, target, name)) = self.0 {
+            tmp.persist(&target).map_err(|e| Error::io(name, e.error))?;
+        }
+        Ok(())
+    }
+}
+
+/// Writes output to `path` (stdout when `None` or `-`) through `write`, as
+/// [`Output::open`] then [`Output::write`] do, for outputs made in a moment (no long
+/// work between the check and the write) and with no inputs to protect.
+///
+/// # Errors
+/// As [`Output::open`] and [`Output::write`].
+pub fn write_output(path: Option<&Path>, write: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> Result<()> {
+    Output::open(path, &[])?.write(write)
+}
+
+/// Writes each of `outputs` (opened by [`Output::open`]) with its bytes, all of the
+/// files or none: stdout and devices first, then every file to its temporary file, and
+/// the files are renamed into place only when all of them are written.
+///
+/// # Errors
+/// [`Error::Io`] naming the first output that fails; no file is left then.
+pub fn write_all(outputs: Vec<(Output, &[u8])>) -> Result<()> {
+    let (files, others): (Vec<_>, Vec<_>) = outputs.into_iter().partition(|(o, _)| o.is_file());
+    for (output, bytes) in others {
+        output.write(|out| out.write_all(bytes))?;
+    }
+    let mut staged = Vec::new();
+    for (output, bytes) in files {
+        staged.push(output.stage(|out| out.write_all(bytes))?);
+    }
+    // Renames within their own folders: once the temp files exist, these do not fail
+    // unless a folder goes away meanwhile.
+    for file in staged {
+        file.commit()?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    #[test]
+    fn a_symlink_is_written_through_and_the_mode_of_a_replaced_file_kept() {
+        let dir = tempfile::tempdir().unwrap();
+        let target = dir.path().join("real.json");
+        std::fs::write(&target, "old").unwrap();
+        std::fs::set_permissions(&target, std::fs::Permissions::from_mode(0o664)).unwrap();
+        let link = dir.path().join("link.json");
+        std::os::unix::fs::symlink("real.json", &link).unwrap();
+        write_output(Some(&link), |out| out.write_all(b"new")).unwrap();
+        assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
+        assert_eq!(std::fs::read_to_string(&target).unwrap(), "new");
+        assert_eq!(std::fs::metadata(&target).unwrap().permissions().mode() & 0o777, 0o664);
+    }
+
+    #[test]
+    fn an_input_is_refused_as_output_and_a_missing_folder_fails_at_open() {
+        let dir = tempfile::tempdir().unwrap();
+        let input = dir.path().join("in.scen");
+        std::fs::write(&input, "x").unwrap();
+        let spelled = dir.path().join(".").join("in.scen");
+        let e = Output::open(Some(&spelled), &[&input]).unwrap_err();
+        assert!(e.to_string().contains("it is the input"), "{e}");
+        assert_eq!(std::fs::read_to_string(&input).unwrap(), "x");
+        let e = Output::open(Some(&dir.path().join("nodir/x.json")), &[]).unwrap_err();
+        assert!(e.to_string().starts_with(&format!("{}/nodir/x.json: ", dir.path().display())), "{e}");
+    }
+
+    #[test]
+    fn a_dropped_output_leaves_no_temporary_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = Output::open(Some(&dir.path().join("x.json")), &[]).unwrap();
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+        drop(out);
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+    }
+}
