@@ -307,6 +307,24 @@ fn r16_render_writes_both_files_or_neither() {
 }
 
 #[test]
+fn r18_a_drive_that_is_not_mapf_drive_proves_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let r = dir.path().join("r.csv");
+    let o =
+        output(bin("mapf-batch").args(["--scen", SCEN, "-k", "2", "--drive", "/bin/false", "-o"]).arg(&r));
+    let text = std::fs::read_to_string(&r).unwrap();
+    assert!(!text.contains("unsolvable"), "{text}");
+    assert!(text.contains(",error,"), "{text}\n{}", stderr(&o));
+    let o = output(
+        bin("mapf-batch")
+            .args(["--scen", SCEN, "--agents", "2", "--drive", "/nonexistent", "-o"])
+            .arg(dir.path().join("s.csv")),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("cannot run mapf-drive /nonexistent: no such program"), "{}", stderr(&o));
+}
+
+#[test]
 fn r9_r20_merge_knows_one_file_by_any_spelling_and_keeps_the_solved_row() {
     let dir = tempfile::tempdir().unwrap();
     let header = mapf_sat::batch::row::HEADER;

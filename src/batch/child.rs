@@ -89,8 +89,10 @@ pub fn run(env: &Env, task: &Task) -> Result<Outcome> {
     }
     let finished = match finished {
         Ok(f) => f,
-        Err(e @ SolverError::NotFound { .. }) => {
-            return Err(Error::Usage(format!("cannot run mapf-drive: {e}")))
+        Err(SolverError::NotFound { .. }) => {
+            return Err(Error::Usage(format!(
+                "cannot run mapf-drive {drive}: no such program (give --drive FILE)"
+            )))
         }
         Err(e) => return Ok(failed(Status::Error, format!("running mapf-drive: {e}"), wall)),
     };
@@ -128,7 +130,9 @@ pub fn run(env: &Env, task: &Task) -> Result<Outcome> {
                 _ => failed(Status::Error, format!("mapf-drive exit {c} without a plan on stdout"), wall),
             }
         }
-        (Some(Exit::Code(c)), _) if c == i32::from(exit::NO) => {
+        // Only mapf-drive's own "no plan exists" is a proof; any other exit 1 (a
+        // --drive that is not mapf-drive, /bin/false) is an error.
+        (Some(Exit::Code(c)), _) if c == i32::from(exit::NO) && error_line.starts_with("no plan exists") => {
             failed(Status::Unsolvable, error_line.clone(), wall)
         }
         (Some(Exit::Code(c)), _) if c == i32::from(exit::LIMIT) => {

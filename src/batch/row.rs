@@ -144,10 +144,10 @@ impl Row {
             opt(o.lower_bound),
             opt(o.certified),
             opt(o.makespan),
-            format!("{:.3}", o.wall_seconds),
+            seconds(o.wall_seconds),
             o.iterations.to_string(),
-            format!("{:.3}", o.encode_seconds),
-            format!("{:.3}", o.solve_seconds),
+            seconds(o.encode_seconds),
+            seconds(o.solve_seconds),
             opt(o.variables),
             opt(o.clauses),
             format!("{:.1}", o.peak_mib),
@@ -230,9 +230,26 @@ impl Row {
     }
 }
 
+/// Returns `secs` as the results file writes seconds: three decimals, never `-0.000`
+/// (a sum of tiny or negative-zero times rounds to zero, which has no sign).
+fn seconds(secs: f64) -> String {
+    let text = format!("{secs:.3}");
+    match text.strip_prefix('-') {
+        Some(rest) if rest.bytes().all(|b| b == b'0' || b == b'.') => rest.to_owned(),
+        _ => text,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn seconds_are_never_negative_zero() {
+        assert_eq!(seconds(-0.0), "0.000");
+        assert_eq!(seconds(-0.0001), "0.000");
+        assert_eq!(seconds(1.23456), "1.235");
+    }
 
     #[test]
     fn a_line_reads_back_as_its_row() {
