@@ -2,7 +2,7 @@
 //! runaway allocation, and every rejection names its file.
 //!
 //! One test per parser (MovingAI map and scen, JSON instance, DIMACS, CNF header, plan
-//! JSON, EECBS paths, LaCAM results, MAPF Tracker CSV). Each first replays its files in `fixtures/fuzz/`
+//! JSON, EECBS paths, LaCAM results, MAPF Tracker CSV, batch lists, batch results). Each first replays its files in `fixtures/fuzz/`
 //! (`<parser>-<defect>.<ext>`: every input that ever failed, kept after the fix), then
 //! runs its share of the budget: inputs made from the fixtures by stacking one to four
 //! mutations (truncation, byte flips, inserted bytes and UTF-8 garbage, duplicated,
@@ -58,7 +58,7 @@ const DEFAULT_INPUTS: usize = 104_000;
 // CI runs the default: at least 100,000 inputs in all.
 const _: () = assert!(DEFAULT_INPUTS >= 100_000);
 /// The number of parser tests the budget is shared by.
-const PARSERS: usize = 9;
+const PARSERS: usize = 11;
 /// The longest one input may take.
 const SLOW: Duration = Duration::from_secs(1);
 /// The time after which the watchdog calls an input a hang.
@@ -133,6 +133,16 @@ fn tracker() {
     run(plan_target("tracker", "csv", &[Format::Tracker, Format::Auto]));
 }
 
+#[test]
+fn batch_list() {
+    run(list_target());
+}
+
+#[test]
+fn batch_results() {
+    run(results_target());
+}
+
 /// Every regression input and what its parser now says about it.
 #[test]
 fn regressions_keep_their_messages() {
@@ -146,6 +156,8 @@ fn regressions_keep_their_messages() {
         plan_target("eecbs", "txt", &[Format::Eecbs, Format::Auto]),
         plan_target("lacam", "txt", &[Format::Lacam, Format::Auto]),
         plan_target("tracker", "csv", &[Format::Tracker, Format::Auto]),
+        list_target(),
+        results_target(),
     ];
     let mut report = String::new();
     for (file, text) in regressions("") {
@@ -365,6 +377,62 @@ fn rejected(e: &InputError, text: &str, path: &str) -> Result<String, String> {
         }
     }
     Ok(shown)
+}
+
+/// A `mapf-batch` list, read as from `fixtures/fuzz-list.csv` (so its relative scen
+/// paths are the fixtures): refused with the list's name, or every rung has its K.
+fn list_target() -> Target {
+    let scen = "empty-8-8-random-1.scen";
+    let seeds = vec![
+        format!("map,scen,agents\n,{scen},2:6:2\n,tiny/pocket.scen,1\n"),
+        format!("scen,agents,algorithm,eps,model,solver,args\n{scen},3,bounded,0.1,pebble,embedded,--jobs 1\n# a comment\n\n{scen},1:3,unbounded,,,,\n"),
+        format!("map,scen,agents,args\nempty-8-8.map,{scen},2,\"--cardinality totalizer\"\n"),
+    ];
+    let path = fixture("fuzz-list.csv");
+    let check = move |text: &str| match mapf_sat::batch::list::parse(text, &path, false) {
+        Ok(ladders) => {
+            for l in &ladders {
+                ensure(!l.rungs.is_empty(), || "a ladder without rungs".into())?;
+            }
+            Ok(format!("ok: {} ladder(s)", ladders.len()))
+        }
+        Err(e) => {
+            let shown = e.to_string();
+            let name = path.display().to_string();
+            ensure(shown.starts_with(&format!("{name}:")), || {
+                format!("error does not start with `{name}:`: {shown}")
+            })?;
+            // Relative to the machine's checkout, for the regression snapshot.
+            let dir = format!("{}/", fixture("").display().to_string().trim_end_matches('/'));
+            Ok(shown.replace(&name, "l.csv").replace(&dir, "fixtures/"))
+        }
+    };
+    Target { name: "batch_list", ext: "csv", seeds, check: Box::new(check) }
+}
+
+/// A `mapf-batch` results file: refused with its name, or every row writes back as read.
+fn results_target() -> Target {
+    let header = mapf_sat::batch::row::HEADER;
+    let seeds = vec![
+        format!("{header}\n,s.scen,5,optimal,,standard,embedded,,solved,,50,50,,9,0.100,1,0.000,0.000,1,1,3.0,\n"),
+        format!("{header}\nm.map,s.scen,5,bounded,0.1,pebble,kissat,--jobs 1,limit,time,,40,true,,12.500,3,1.000,2.000,100,2000,30.5,\"a, message\"\n,s.scen,6,optimal,,standard,embedded,,error,,,,,,0.1,0,0.0,0.0,,,1.0,mapf-drive exit 3: boom\n"),
+    ];
+    let check = |text: &str| match mapf_sat::batch::results::parse(text, "r.csv") {
+        Ok(rows) => {
+            let again = mapf_sat::batch::results::text(&rows);
+            let back = mapf_sat::batch::results::parse(&again, "r.csv")
+                .map_err(|e| format!("written rows do not read back: {e}"))?;
+            ensure(back.len() == rows.len(), || "rows lost writing back".into())?;
+            Ok(format!("ok: {} row(s)", rows.len()))
+        }
+        Err(e) => {
+            let shown = e.to_string();
+            ensure(shown.starts_with("r.csv:"), || format!("error does not start with `r.csv:`: {shown}"))?;
+            ensure(!shown.contains('\n'), || format!("error is not one line: {shown:?}"))?;
+            Ok(shown)
+        }
+    };
+    Target { name: "batch_results", ext: "csv", seeds, check: Box::new(check) }
 }
 
 fn ensure(ok: bool, why: impl FnOnce() -> String) -> Result<(), String> {

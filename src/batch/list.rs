@@ -231,6 +231,14 @@ fn ladder(
     all_rungs: bool,
 ) -> Result<Ladder, ListErrorKind> {
     let ks = agent_counts(agents)?;
+    // A scen that cannot be read fails the check on its first rung: the other rungs (up
+    // to MAX_AGENTS of them, each with its paths) are not made for it.
+    if let Some(&k) = ks.first() {
+        let first = Task::new(spec, k, base)?;
+        if std::fs::metadata(&first.scen_path).is_err() {
+            return Ok(Ladder { origin, rungs: vec![first], all_rungs });
+        }
+    }
     let rungs = ks.iter().map(|&k| Task::new(spec, k, base)).collect::<Result<Vec<_>, _>>()?;
     Ok(Ladder { origin, rungs, all_rungs })
 }

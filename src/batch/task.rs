@@ -68,6 +68,9 @@ pub enum TaskError {
     /// A ladder `A:B` with A above B.
     #[error("agents: range {0:?} goes down: A must not exceed B")]
     Descending(String),
+    /// A K above [`MAX_AGENTS`], more than any scen file has rows.
+    #[error("agents: {0:?} names more than {MAX_AGENTS} agents")]
+    TooMany(String),
     /// An algorithm name mapf-drive does not have.
     #[error("unknown algorithm {0:?}: expected optimal, bounded, unbounded or makespan")]
     Algorithm(String),
@@ -277,11 +280,16 @@ pub struct Ladder {
     pub all_rungs: bool,
 }
 
+/// The largest K a list or `--agents` may name (MovingAI scens have up to a few thousand
+/// rows): a ladder's rungs are made before any scen is read, so `1:1073741824` must not
+/// ask for a billion of them.
+pub const MAX_AGENTS: usize = 100_000;
+
 /// Returns the agent counts a K field or `--agents` names: `K`, `A:B` (A to B) or
 /// `A:B:S` (A to B in steps of S).
 ///
 /// # Errors
-/// [`TaskError::Agents`] or [`TaskError::Descending`].
+/// [`TaskError::Agents`], [`TaskError::Descending`] or [`TaskError::TooMany`].
 pub fn agent_counts(text: &str) -> Result<Vec<usize>, TaskError> {
     let bad = || TaskError::Agents(text.to_owned());
     let nums: Vec<usize> = text
@@ -290,6 +298,9 @@ pub fn agent_counts(text: &str) -> Result<Vec<usize>, TaskError> {
         .map(|p| p.trim().parse::<usize>().ok().filter(|&n| n > 0))
         .collect::<Option<_>>()
         .ok_or_else(bad)?;
+    if nums.iter().take(2).any(|&n| n > MAX_AGENTS) {
+        return Err(TaskError::TooMany(text.to_owned()));
+    }
     match nums.as_slice() {
         [k] => Ok(vec![*k]),
         [a, b] if a <= b => Ok((*a..=*b).collect()),
@@ -309,6 +320,8 @@ mod tests {
         assert_eq!(agent_counts("10:40:10").unwrap(), [10, 20, 30, 40]);
         assert_eq!(agent_counts("3:5").unwrap(), [3, 4, 5]);
         assert_eq!(agent_counts("10:45:10").unwrap(), [10, 20, 30, 40]);
+        assert!(matches!(agent_counts("2:1073741824:2"), Err(TaskError::TooMany(_))));
+        assert_eq!(agent_counts("1:100000:99999").unwrap(), [1, 100_000]);
         for bad in ["0", "", "x", "5:3", "1:2:0", "1:2:3:4", "-1"] {
             assert!(agent_counts(bad).is_err(), "{bad}");
         }
