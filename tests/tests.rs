@@ -38,3 +38,5 @@ mod batch;
 mod frontier;
 // lacam: the constructive planner against the validator and the reference.
 mod lacam;
+// reliability: issue 18's edges: huge numbers, output files, stderr, SIGHUP, exit codes.
+mod reliability;
