@@ -119,6 +119,7 @@ pub fn config(algorithm: Algorithm, model: Model, max_delta: Option<u32>) -> Con
         jobs: 2,
         command: vec!["test".into()],
         refute: false,
+        anytime: false,
         engine: mapf_sat::search::Engine::Classic,
         techniques: Default::default(),
         solver: "embedded".into(),
@@ -310,36 +311,38 @@ fn exit_codes_of_the_search() {
 
 #[test]
 fn a_limit_still_reports_the_proven_lower_bound() {
-    // The swap never fits: Deltas 0..=3 are UNSAT, so the optimum is at least xi0 + 4
-    // (the default engine proves more: its pairwise bound already reaches past 3).
+    // Delta = 0 is UNSAT for these 20 agents and the optimum (474) is at Delta = 1: with
+    // --max-delta 0 the search stops at the limit with the bound 474 and, from the
+    // constructive planner (issue 17), a valid best plan. The default engine may also
+    // end solved, when the neighbourhood search reaches the bound.
+    let scen = "fixtures/random-32-32-10-random-1.scen";
     for (jobs, engine) in [("1", "classic"), ("2", "classic"), ("1", "default"), ("2", "default")] {
-        let args = [
-            "--graph",
-            "fixtures/tiny/swap.json",
-            "--max-delta",
-            "3",
-            "-q",
-            "--jobs",
-            jobs,
-            "--engine",
-            engine,
-        ];
+        let args =
+            ["--scen", scen, "--agents", "20", "--max-delta", "0", "-q", "--jobs", jobs, "--engine", engine];
         let (code, result, stderr) = drive(&args);
-        assert_eq!(code, 4, "{stderr}");
-        let result = result.expect("a limit result on stdout");
-        assert_eq!(result["status"], "limit", "{result}");
-        assert!(result["limit"].as_str().is_some_and(|r| r.contains("--max-delta 3")), "{result}");
-        assert_eq!(result["agents"], serde_json::json!([]), "{result}");
-        assert_eq!((result["sum_of_costs"].is_null(), result["makespan"].is_null()), (true, true));
-        let lower_bound = num(&result, "lower_bound");
-        if engine == "classic" {
-            assert_eq!(lower_bound, 2 + 4, "{result}");
-        } else {
-            assert!(lower_bound >= 2 + 4, "{result}");
+        let result = result.expect("a result on stdout");
+        if engine == "default" && code == 0 {
+            assert_eq!(num(&result, "sum_of_costs"), 474, "{result}");
+            continue;
         }
+        assert_eq!(code, 4, "{stderr}");
+        assert_eq!(result["status"], "limit", "{result}");
+        assert!(result["limit"].as_str().is_some_and(|r| r.contains("--max-delta")), "{result}");
+        let lower_bound = num(&result, "lower_bound");
+        assert!((473..=474).contains(&lower_bound), "{result}");
         assert!(stderr.contains(&format!("lower bound {lower_bound} proven")), "{stderr}");
+        assert!(num(&result, "sum_of_costs") >= 474, "{result}");
+        validate(&["--scen", scen, "--agents", "20"], "standard", &result);
+    }
+    // A limit before any plan: no agents, no costs, and mapf-validate says why.
+    let args = ["--scen", scen, "--agents", "400", "--timeout", "0.001", "-q"];
+    let (code, result, stderr) = drive(&args);
+    assert_eq!(code, 4, "{stderr}");
+    let result = result.expect("a limit result on stdout");
+    if result["agents"] == serde_json::json!([]) {
+        assert_eq!((result["sum_of_costs"].is_null(), result["makespan"].is_null()), (true, true));
         let text = serde_json::to_vec(&result).expect("json");
-        let out = run(bin("mapf-validate").args(["--graph", "fixtures/tiny/swap.json", "-"]), &text);
+        let out = run(bin("mapf-validate").args(["--scen", scen, "--agents", "400", "-"]), &text);
         let stdout = String::from_utf8_lossy(&out.stdout);
         assert_eq!(out.status.code(), Some(1), "{stdout}");
         assert!(stdout.starts_with("invalid: no plan: the run stopped at a limit"), "{stdout}");

@@ -27,6 +27,7 @@ pub fn config(algorithm: Algorithm, model: Model, techniques: Techniques) -> Con
         jobs: 1,
         command: vec!["test".into()],
         refute: false,
+        anytime: false,
         engine: Engine::Default,
         techniques,
         solver: "embedded".into(),

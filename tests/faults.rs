@@ -149,7 +149,7 @@ fn a_failure_is_not_excused_by_a_larger_unsat() {
 }
 
 /// Starts mapf-drive with a hanging fake, sends `signal` once the fake runs, and
-/// checks the exit code, the clean-up and that no plan file appeared.
+/// checks the exit code, the clean-up and that the limit result was written.
 fn interrupt_with(signal: i32, code: i32) {
     let tmp = tempfile::tempdir().expect("tempdir");
     let pidfile = tmp.path().join("pid");
@@ -183,10 +183,14 @@ fn interrupt_with(signal: i32, code: i32) {
     for pgid in read_pids(&pidfile) {
         assert!(!group_alive(pgid), "a solver survived the interrupt");
     }
-    assert!(!plan.exists(), "a plan file was written");
+    // The limit result is written (issue 17): the best plan the constructive planner found.
+    let result: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&plan).expect("the limit result")).expect("json");
+    assert_eq!(result["status"], "limit", "{result}");
+    assert!(result["limit"].as_str().is_some_and(|r| r.contains("interrupted")), "{result}");
     let left: Vec<_> =
         std::fs::read_dir(tmp.path()).expect("dir").map(|e| e.expect("entry").file_name()).collect();
-    assert_eq!(left.len(), 2, "leftovers beside the plan: {left:?}"); // pid, tmp
+    assert_eq!(left.len(), 3, "leftovers beside the plan: {left:?}"); // pid, tmp, plan.json
     assert_eq!(std::fs::read_dir(&solver_tmp).expect("tmp").count(), 0, "temp files left");
 }
 
@@ -224,7 +228,9 @@ fn sigint_stops_the_embedded_solver() {
         let t1 = Instant::now();
         let out = child.wait_with_output().expect("wait");
         assert_eq!(out.status.code(), Some(130), "{engine:?}: {}", String::from_utf8_lossy(&out.stderr));
-        assert!(out.stdout.is_empty(), "{engine:?}: a partial plan was written");
+        // What is written is the whole limit result, with the best plan found (issue 17).
+        let result: serde_json::Value = serde_json::from_slice(&out.stdout).expect("a limit result");
+        assert_eq!(result["status"], "limit", "{engine:?}: {result}");
         assert!(t1.elapsed() < Duration::from_secs(2), "{engine:?}: took {:?}", t1.elapsed());
     }
 }

@@ -56,9 +56,23 @@ fn a_timeout_writes_the_best_plan_with_its_bound() {
 
 #[test]
 fn the_tracker_row_of_a_limit_carries_solution_and_lower_cost() {
-    let (code, _, stderr) = drive(&["--scen", SCEN, "--agents", HARD, "--timeout", "1", "--format", "tracker"]);
+    let (code, _, stderr) =
+        drive(&["--scen", SCEN, "--agents", HARD, "--timeout", "1", "--format", "tracker"]);
     assert_eq!(code, 4, "{stderr}");
-    let out = run(bin("mapf-drive").args(["--scen", SCEN, "--agents", HARD, "--timeout", "1", "-q", "--format", "tracker"]), b"");
+    let out = run(
+        bin("mapf-drive").args([
+            "--scen",
+            SCEN,
+            "--agents",
+            HARD,
+            "--timeout",
+            "1",
+            "-q",
+            "--format",
+            "tracker",
+        ]),
+        b"",
+    );
     let text = String::from_utf8_lossy(&out.stdout);
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().expect("header").split(',').collect();
@@ -114,7 +128,8 @@ fn sigint_writes_the_best_plan_and_exits_130() {
 
 #[test]
 fn unbounded_returns_a_first_plan_with_a_bound() {
-    let (code, plan, stderr) = drive(&["--scen", SCEN, "--agents", "300", "--unbounded", "--timeout", "60", "-q"]);
+    let (code, plan, stderr) =
+        drive(&["--scen", SCEN, "--agents", "300", "--unbounded", "--timeout", "60", "-q"]);
     assert_eq!(code, 0, "{stderr}");
     assert_eq!(plan["status"], "solved", "{plan}");
     let soc = valid("300", &serde_json::to_vec(&plan).expect("json"));
@@ -138,7 +153,8 @@ fn anytime_improves_until_the_timeout_and_writes_the_best_plan() {
 
 #[test]
 fn anytime_stops_at_a_proven_optimum() {
-    let (code, plan, stderr) = drive(&["--scen", SCEN, "--agents", "20", "--anytime", "--timeout", "60", "-q"]);
+    let (code, plan, stderr) =
+        drive(&["--scen", SCEN, "--agents", "20", "--anytime", "--timeout", "60", "-q"]);
     assert_eq!(code, 0, "{stderr}");
     assert_eq!(num(&plan, "sum_of_costs"), 474, "{plan}");
     assert_eq!(num(&plan, "lower_bound"), 474, "{plan}");
@@ -151,9 +167,11 @@ fn bounded_solves_what_optimal_solves_within_its_factor() {
         let scen = if scen.ends_with(".scen") { scen.to_owned() } else { format!("fixtures/{scen}.scen") };
         let (code, optimal, stderr) = drive(&["--scen", &scen, "--agents", k, "-q", "--timeout", "120"]);
         assert_eq!(code, 0, "optimal {scen} {k}: {stderr}");
-        let (code, bounded, stderr) = drive(&["--scen", &scen, "--agents", k, "-q", "--timeout", "120", "--eps", "0.05"]);
+        let (code, bounded, stderr) =
+            drive(&["--scen", &scen, "--agents", k, "-q", "--timeout", "120", "--eps", "0.05"]);
         assert_eq!(code, 0, "bounded {scen} {k}: {stderr}");
-        let (opt, soc, lb) = (num(&optimal, "sum_of_costs"), num(&bounded, "sum_of_costs"), num(&bounded, "lower_bound"));
+        let (opt, soc, lb) =
+            (num(&optimal, "sum_of_costs"), num(&bounded, "sum_of_costs"), num(&bounded, "lower_bound"));
         assert!(lb <= opt && opt <= soc, "{scen} {k}: {lb} <= {opt} <= {soc}");
         assert!(soc * 100 <= lb * 105, "{scen} {k}: {soc} over 1.05 x {lb}");
     }
@@ -187,8 +205,11 @@ fn a_batch_limit_row_records_the_plans_cost_and_bound() {
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().expect("header").split(',').collect();
     let row: Vec<&str> = lines.next().expect("row").split(',').collect();
-    let field = |name: &str| row[header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("{name}: {header:?}"))];
+    let field = |name: &str| {
+        row[header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("{name}: {header:?}"))]
+    };
     assert_eq!(field("status"), "limit", "{text}");
-    let (soc, lb): (u64, u64) = (field("sum_of_costs").parse().expect(&text), field("lower_bound").parse().expect(&text));
+    let (soc, lb): (u64, u64) =
+        (field("sum_of_costs").parse().expect(&text), field("lower_bound").parse().expect(&text));
     assert!(lb <= soc, "{text}");
 }

@@ -128,7 +128,7 @@ pub(super) fn run(
         }
         if unsolvable.load(Ordering::SeqCst) {
             return Err(Error::Unsolvable(
-                "no plan exists: the configuration search visited every reachable configuration".into(),
+                "the configuration search visited every reachable configuration".into(),
             ));
         }
         let iterations = iterations.into_inner().unwrap_or_default();

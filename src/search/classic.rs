@@ -241,8 +241,14 @@ impl Search<'_> {
                         .map_or_else(|| Error::Limit("Delta overflowed".into()), |f| f.1));
                 }
                 // `tx` lives here, so this waits for a message; a worker always sends one.
-                let Ok(message) = rx.recv() else {
-                    return Err(Error::Limit("the search's threads hung up".into()));
+                // It also wakes to see whether the incumbent stopped the search
+                // (returning then cancels the running Deltas).
+                let message = match rx.recv_timeout(std::time::Duration::from_millis(20)) {
+                    Ok(message) => message,
+                    Err(mpsc::RecvTimeoutError::Timeout) => continue,
+                    Err(mpsc::RecvTimeoutError::Disconnected) => {
+                        return Err(Error::Limit("the search's threads hung up".into()))
+                    }
                 };
                 let (delta, solved, solver) = match message {
                     Message::Encoded(delta, mu, variables, clauses) => {

@@ -432,8 +432,7 @@ impl<'c, 'a> Lns<'c, 'a> {
         let mut group = Group::new(ctx, agents)?;
         let mut best = None;
         let mut below = old;
-        loop {
-            let Some(room) = below.checked_sub(1).and_then(|b| b.checked_sub(group.xi0)) else { break };
+        while let Some(room) = below.checked_sub(1).and_then(|b| b.checked_sub(group.xi0)) {
             if room > SAT_ROOM {
                 // Too wide for a formula: A* repairs such neighbourhoods.
                 return Ok(best.or_else(|| self.by_astar(agents, old)));
