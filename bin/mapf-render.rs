@@ -85,7 +85,7 @@ fn run(args: &Args) -> Result<u8> {
         (None, Some(_)) if args.output.output.is_none() => None,
         (None, _) => Some(Output::open(None, &[])?),
     };
-    let contents = args.plan.load(&instance)?;
+    let (instance, contents) = args.plan.load_with(&args.instance)?;
     for note in &contents.notes {
         mapf_sat::diag!("mapf-render: note: {note}");
     }

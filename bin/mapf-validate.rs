@@ -32,8 +32,7 @@ fn main() -> ExitCode {
 }
 
 fn run(args: &Args) -> Result<u8> {
-    let instance = args.instance.load()?;
-    let contents = args.plan.load(&instance)?;
+    let (instance, contents) = args.plan.load_with(&args.instance)?;
     for note in &contents.notes {
         mapf_sat::diag!("mapf-validate: note: {note}");
     }

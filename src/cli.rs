@@ -197,6 +197,33 @@ impl PlanFileArgs {
     pub fn load(&self, instance: &Instance) -> Result<Contents> {
         Ok(crate::plan::load(&self.plan, instance, self.format)?)
     }
+
+    /// Returns the instance `instance` names and what the plan file holds for it.
+    /// Without `--agents` the instance has as many agents as the plan has paths (the
+    /// scen's first N), so a 5-agent plan on a 10-row scen is checked as the 5-agent
+    /// instance it was made for; a plan with no path or more paths than the scen has
+    /// rows is read against every agent (and its verdict names the count).
+    ///
+    /// # Errors
+    /// As [`InstanceArgs::load`] and [`PlanFileArgs::load`].
+    pub fn load_with(&self, instance: &InstanceArgs) -> Result<(Instance, Contents)> {
+        let every = instance.load()?;
+        let (name, text) = crate::plan::load_text(&self.plan)?;
+        let contents = crate::plan::read(&text, &name, &every, self.format)?;
+        let counts: Vec<usize> = contents.plans.iter().map(|f| f.plan.paths.len()).collect();
+        let fewer = match counts.as_slice() {
+            [n, rest @ ..] if instance.agents.is_none() && rest.iter().all(|m| m == n) => Some(*n),
+            _ => None,
+        };
+        if let Some(n) = fewer.filter(|&n| n > 0 && n < every.agents.len()) {
+            let first_n = InstanceArgs { agents: Some(n), ..instance.clone() };
+            let inst = first_n.load()?;
+            if let Ok(c) = crate::plan::read(&text, &name, &inst, self.format) {
+                return Ok((inst, c));
+            }
+        }
+        Ok((every, contents))
+    }
 }
 
 /// The plan file format a binary writes (docs/plan.md).

@@ -476,3 +476,148 @@ fn each_binary_gives_each_code_of_the_table() {
         assert!(!stderr(&o).contains("panicked"), "{b} {args:?}: {}", stderr(&o));
     }
 }
+
+#[test]
+fn r19_without_k_the_plan_says_how_many_agents() {
+    let o = output(bin("mapf-validate").args([
+        "--map",
+        MAP,
+        "--scen",
+        SCEN,
+        "fixtures/plans/valid/optimal.json",
+    ]));
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        String::from_utf8_lossy(&o.stdout).starts_with("valid: 3 agents"),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    let o =
+        output(bin("mapf-render").args(["--map", MAP, "--scen", SCEN, "fixtures/plans/valid/optimal.json"]));
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("invalid"), "{}", stderr(&o));
+    // Given -k, the count is checked as before.
+    let o = output(bin("mapf-validate").args([
+        "--map",
+        MAP,
+        "--scen",
+        SCEN,
+        "-k",
+        "4",
+        "fixtures/plans/valid/optimal.json",
+    ]));
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+}
+
+#[test]
+fn r10_r20_plans_folder_names_never_collide_and_a_file_is_not_a_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    for sub in ["a", "b"] {
+        std::fs::create_dir(dir.path().join(sub)).unwrap();
+        std::fs::copy(MAP, dir.path().join(sub).join("empty-8-8.map")).unwrap();
+        std::fs::copy(SCEN, dir.path().join(sub).join("x.scen")).unwrap();
+    }
+    let o = output(
+        bin("mapf-batch")
+            .arg("--scen")
+            .arg(dir.path().join("a/x.scen"))
+            .arg(dir.path().join("b/x.scen"))
+            .args(["-k", "2", "--plans"])
+            .arg(dir.path().join("plans"))
+            .arg("-o")
+            .arg(dir.path().join("r.csv")),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("would both write"), "{}", stderr(&o));
+    let file = dir.path().join("file");
+    std::fs::write(&file, "").unwrap();
+    let o = output(
+        bin("mapf-batch")
+            .args(["--scen", SCEN, "-k", "2", "--plans"])
+            .arg(&file)
+            .arg("-o")
+            .arg(dir.path().join("s.csv")),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("a file, not a folder"), "{}", stderr(&o));
+}
+
+#[test]
+fn r20_an_empty_file_is_no_results_file_and_a_bom_is_accepted_everywhere() {
+    let dir = tempfile::tempdir().unwrap();
+    let empty = dir.path().join("empty.csv");
+    std::fs::write(&empty, "").unwrap();
+    let o = output(bin("mapf-batch").arg("merge").arg(&empty));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("empty: not a mapf-batch results file"), "{}", stderr(&o));
+    let bom = |from: &str, name: &str| {
+        let p = dir.path().join(name);
+        let mut bytes = "\u{feff}".as_bytes().to_vec();
+        bytes.extend(std::fs::read(from).unwrap());
+        std::fs::write(&p, bytes).unwrap();
+        p
+    };
+    let map = bom(MAP, "empty-8-8.map");
+    let scen = bom(SCEN, "s.scen");
+    let o = output(
+        bin("mapf-encode")
+            .arg("--map")
+            .arg(&map)
+            .arg("--scen")
+            .arg(&scen)
+            .args(["-k", "2"])
+            .stdout(Stdio::null()),
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let graph = bom("fixtures/square-graph.json", "g.json");
+    let o = output(bin("mapf-encode").arg("--graph").arg(&graph).stdout(Stdio::null()));
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let list = dir.path().join("l.csv");
+    std::fs::write(
+        &list,
+        format!("\u{feff}map,scen,agents\n,{},2\n", fixture("empty-8-8-random-1.scen").display()),
+    )
+    .unwrap();
+    let o = output(bin("mapf-batch").arg(&list).args(["-q", "-o"]).arg(dir.path().join("r.csv")));
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}
+
+#[test]
+fn r12_r13_tracker_agent_count_is_invalid_and_lenient_reads_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let header = "map_name,scen_type,type_id,agents,lower_cost,solution_cost,solution_plan";
+    let write = |name: &str, text: &str| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    let validate =
+        |plan: &Path| output(bin("mapf-validate").args(["--map", MAP, "--scen", SCEN, "-k", "3"]).arg(plan));
+    let two = write("two.csv", &format!("{header}\nempty-8-8,random,1,3,16,16,\"rrrddd\nrrdd\"\n"));
+    let o = validate(&two);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("invalid: agent count"),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    let unclosed = write("u.csv", &format!("{header}\nempty-8-8,random,1,3,16,16,\"rrrddd\nrrdd\nrrr\n"));
+    assert_eq!(validate(&unclosed).status.code(), Some(2));
+    let twice = write("t.csv", &format!("map_name,{header}\nx,empty-8-8,random,1,3,16,16,w\n"));
+    let o = validate(&twice);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("names the column `map_name` twice"), "{}", stderr(&o));
+    // LaCAM: a key twice, and starts/goals/map_file of another instance.
+    let lacam = std::fs::read_to_string("fixtures/plans/valid/lacam.txt").unwrap();
+    let soc = lacam.lines().find(|l| l.starts_with("soc=")).unwrap();
+    let o = validate(&write("l1.txt", &lacam.replacen(soc, &format!("{soc}\n{soc}"), 1)));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("`soc=` is given twice"), "{}", stderr(&o));
+    let o = validate(&write("l2.txt", &lacam.replacen("map_file=", "map_file=other-", 1)));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("the file is for another instance"), "{}", stderr(&o));
+    let starts = lacam.lines().find(|l| l.starts_with("starts=")).unwrap();
+    let o = validate(&write("l3.txt", &lacam.replacen(starts, "starts=(0,0),(0,1),(0,2),", 1)));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("the file is for another instance"), "{}", stderr(&o));
+}

@@ -100,6 +100,7 @@ const VIOLATIONS: &[(&str, &str)] = &[
     ("not-optimal.json", "not optimal"),
     ("outside-map.json", "outside the map"),
     ("swap-conflict.json", "swap conflict"),
+    ("tracker-agent-count.csv", "agent count"),
     ("tracker-bound-only.csv", "no plan"),
     ("tracker-vertex-conflict.csv", "vertex conflict"),
     ("vertex-conflict.json", "vertex conflict"),

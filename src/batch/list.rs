@@ -144,6 +144,8 @@ pub fn load(path: &Path, all_rungs: bool) -> Result<Vec<Ladder>, ListError> {
 /// A [`ListError`] at the list's line for the first defect (see the module
 /// documentation).
 pub fn parse(text: &str, path: &Path, all_rungs: bool) -> Result<Vec<Ladder>, ListError> {
+    // A UTF-8 byte-order mark (some Windows editors write one) is not part of the text.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let name = path.display().to_string();
     let base = path.parent().map_or_else(PathBuf::new, Path::to_path_buf);
     let at = |line: usize| {

@@ -153,6 +153,17 @@ pub fn merge_files(
     let mut notes = Vec::new();
     for path in paths {
         let name = path.display().to_string();
+        // An empty file has no header: it is no results file (a shard that never
+        // started), not one with no rows.
+        if std::fs::metadata(path).is_ok_and(|m| m.is_file() && m.len() == 0) {
+            return Err(crate::Error::Input(crate::instance::InputError::file(
+                &name,
+                crate::instance::InputErrorKind::Message(format!(
+                    "empty: not a mapf-batch results file (no header line {:?})",
+                    super::row::HEADER
+                )),
+            )));
+        }
         let read = results::read(path)?;
         if let Some(bytes) = read.torn {
             notes.push(format!("{name}: dropped a torn last line ({bytes} bytes)"));

@@ -34,10 +34,25 @@ impl Plans {
     /// [`Error::Input`] if its instance does not load, [`Error::Io`] for the folder.
     pub fn prepare(&self, ladders: &[Ladder]) -> Result<()> {
         let mut seen = BTreeSet::new();
+        // Two rows must never write one file: same-named scens in two folders would.
+        let mut files: std::collections::HashMap<PathBuf, &Task> = std::collections::HashMap::new();
         for task in ladders.iter().flat_map(|l| &l.rungs) {
             if self.format != OutputFormat::Json && seen.insert((&task.map_path, &task.scen_path)) {
                 plan::writable(&task.instance()?, self.format)?;
             }
+            if let Some(other) = files.insert(self.path(task), task) {
+                if other.key != task.key {
+                    return Err(Error::Usage(format!(
+                        "--plans: the rows {} and {} would both write {}: give their scen files distinct names",
+                        other.key,
+                        task.key,
+                        self.path(task).display()
+                    )));
+                }
+            }
+        }
+        if std::fs::metadata(&self.dir).is_ok_and(|m| !m.is_dir()) {
+            return Err(Error::Usage(format!("--plans {}: a file, not a folder", self.dir.display())));
         }
         std::fs::create_dir_all(&self.dir).map_err(|e| Error::io(self.dir.display().to_string(), e))
     }

@@ -122,6 +122,8 @@ pub fn text(rows: &[Row]) -> String {
 /// # Errors
 /// [`Error::Input`] at the line for a wrong header or a line that is not a row.
 pub fn parse(text: &str, name: &str) -> Result<Vec<Row>> {
+    // A UTF-8 byte-order mark (some Windows editors write one) is not part of the text.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut lines = text.lines().enumerate();
     match lines.next() {
         None => return Ok(Vec::new()),

@@ -57,6 +57,8 @@ pub fn load(path: &Path, agents: Option<usize>) -> Result<Instance, InputError> 
 /// # Errors
 /// An [`InputError`] naming `path` and the defect.
 pub fn parse(text: &str, path: &str, agents: Option<usize>) -> Result<Instance, InputError> {
+    // A UTF-8 byte-order mark (some Windows editors write one) is not part of the text.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let raw: RawInstance = serde_json::from_str(text).map_err(|e| syntax_error(path, &e))?;
     // Semantic errors name the value's JSON path, and the line and column where it starts.
     let invalid = |steps: &[Step<'_>], message: String| {

@@ -84,6 +84,8 @@ fn find_map(scen: &Path, scen_name: &str, rows: &[ScenRow]) -> Result<PathBuf, I
 /// # Errors
 /// An [`InputError`] at the first malformed line.
 pub fn parse_map(text: &str, path: &str) -> Result<GridMap, InputError> {
+    // A UTF-8 byte-order mark (some Windows editors write one) is not part of the text.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l.strip_suffix('\r').unwrap_or(l)));
     let mut header = |key: &str| -> Result<(usize, String), InputError> {
         let (no, line) = lines.next().ok_or_else(|| {
@@ -166,6 +168,8 @@ fn parse_dim(value: &str, path: &str, line: usize, what: &str) -> Result<u32, In
 /// # Errors
 /// An [`InputError`] at the first malformed line.
 pub fn parse_scen(text: &str, path: &str) -> Result<Vec<ScenRow>, InputError> {
+    // A UTF-8 byte-order mark (some Windows editors write one) is not part of the text.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l.strip_suffix('\r').unwrap_or(l)));
     match lines.next() {
         Some((_, l))

@@ -8,14 +8,17 @@
 //! `,` may be left out, nothing else is guessed. Time lines must come in order from
 //! `0:`, every time line must have as many cells as the first (and as `agents=`, if
 //! given). `soc=`, `makespan=` and `soc_lb=` become the plan's cost and lower bound
-//! claims and `solver=` its solver; other keys are ignored. `solved=0` reads as a limit
+//! claims and `solver=` its solver; a key given twice is refused; `starts=` and
+//! `goals=` must be the instance's agents' cells and `map_file=` must name the
+//! instance's map file (its file name), so a file for another instance is refused, not
+//! checked against this one; other keys are ignored. `solved=0` reads as a limit
 //! result ([`Status::Limit`]): its lower bound, and no paths unless time lines follow
 //! (with `solved=0` the `solution=` line may be left out). The format names grid cells,
 //! so it needs a MovingAI instance.
 
 use super::text::{cell_text, found, lines, need_grid, Cursor};
 use super::{assemble, place_of_cell, Algorithm, Claims, Meta, Place, Plan, PlanFile, Status};
-use crate::instance::{expected, InputError, Instance, Origin};
+use crate::instance::{expected, InputError, InputErrorKind, Instance, Origin};
 use std::fmt::Write as _;
 
 /// The limit a `solved=0` file reads as: the format does not say which limit it was.
@@ -30,6 +33,7 @@ pub(crate) fn parse(text: &str, path: &str, instance: &Instance) -> Result<PlanF
     let mut all = lines(text);
     let mut last = 0;
     let mut found_solution = false;
+    let mut seen: Vec<(String, usize)> = Vec::new();
     for (no, line) in all.by_ref() {
         last = no;
         if line.trim().is_empty() {
@@ -50,7 +54,17 @@ pub(crate) fn parse(text: &str, path: &str, instance: &Instance) -> Result<PlanF
                 }
             })
         };
+        if let Some((_, first)) = seen.iter().find(|(k, _)| k == key.trim()) {
+            return Err(InputError::at(
+                path,
+                no,
+                InputErrorKind::Message(format!("`{}=` is given twice (first on line {first})", key.trim())),
+            ));
+        }
+        seen.push((key.trim().to_owned(), no));
         match key.trim() {
+            "starts" | "goals" => check_cells(path, no, line, key, instance)?,
+            "map_file" => check_map_file(path, no, value, instance)?,
             "solution" if value.is_empty() => {
                 found_solution = true;
                 break;
@@ -135,6 +149,59 @@ pub(crate) fn parse(text: &str, path: &str, instance: &Instance) -> Result<PlanF
         }
     }
     Ok(assemble(places, claims, meta))
+}
+
+/// Checks a `starts=` or `goals=` line against the instance's agents.
+fn check_cells(path: &str, no: usize, line: &str, key: &str, instance: &Instance) -> Result<(), InputError> {
+    let mut c = Cursor::new(path, no, line);
+    c.pos = key.len() + 1;
+    let cells = c.cells("a cell `(x,y)`", ",")?;
+    let goals = key.trim() == "goals";
+    let what = if goals { "goal" } else { "start" };
+    if cells.len() != instance.agents.len() {
+        return Err(InputError::at(
+            path,
+            no,
+            InputErrorKind::Message(format!(
+                "`{}=` names {} {what}s, but the instance has {} agents: the file is for another instance",
+                key.trim(),
+                cells.len(),
+                instance.agents.len()
+            )),
+        ));
+    }
+    for (a, (&(x, y), agent)) in cells.iter().zip(&instance.agents).enumerate() {
+        let want = if goals { agent.goal } else { agent.start };
+        if !matches!(place_of_cell(&instance.graph, x, y), Place::Vertex(v) if v == want) {
+            return Err(InputError::at(
+                path,
+                no,
+                InputErrorKind::Message(format!(
+                    "`{}=` gives agent {a} the {what} ({x},{y}), which is not the instance's: the file is for another instance",
+                    key.trim()
+                )),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Checks a `map_file=` value against the instance's map file, by file name.
+fn check_map_file(path: &str, no: usize, value: &str, instance: &Instance) -> Result<(), InputError> {
+    let name = |p: &std::path::Path| p.file_name().map(|n| n.to_string_lossy().into_owned());
+    if let Origin::MovingAi { map, .. } = &instance.origin {
+        if name(std::path::Path::new(value)) != name(map) {
+            return Err(InputError::at(
+                path,
+                no,
+                InputErrorKind::Message(format!(
+                    "`map_file={value}`, but the instance's map is {}: the file is for another instance",
+                    map.display()
+                )),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Writes `plan` as a LaCAM result file, with the keys LaCAM3 writes that apply:

@@ -608,7 +608,17 @@ pub fn read(text: &str, path: &str, instance: &Instance, format: Format) -> Resu
 /// # Errors
 /// An [`InputError`] if the file cannot be read or is malformed.
 pub fn load(path: &Path, instance: &Instance, format: Format) -> Result<Contents, InputError> {
-    let (name, text) = if path.as_os_str() == "-" {
+    let (name, text) = load_text(path)?;
+    read(&text, &name, instance, format)
+}
+
+/// Returns the name messages give a plan file (`<stdin>` for `-`) and its text, for
+/// [`read`] (stdin can be read once: a caller that reads the plan twice keeps the text).
+///
+/// # Errors
+/// An [`InputError`] naming the file if it cannot be read.
+pub fn load_text(path: &Path) -> Result<(String, String), InputError> {
+    Ok(if path.as_os_str() == "-" {
         let mut text = String::new();
         std::io::Read::read_to_string(&mut std::io::stdin(), &mut text)
             .map_err(|e| InputError::file("<stdin>", InputErrorKind::Io(e)))?;
@@ -618,8 +628,7 @@ pub fn load(path: &Path, instance: &Instance, format: Format) -> Result<Contents
         let text =
             std::fs::read_to_string(path).map_err(|e| InputError::file(&name, InputErrorKind::Io(e)))?;
         (name, text)
-    };
-    read(&text, &name, instance, format)
+    })
 }
 
 /// A position as a reader found it.

@@ -292,6 +292,25 @@ pub(crate) fn parse(text: &str, path: &str, instance: &Instance) -> Result<Conte
             expected(&format!("a MAPF Tracker header `{HEADER}` (missing: {})", missing.join(", ")), first),
         ));
     }
+    for name in COLUMNS {
+        if header.iter().filter(|h| h.trim() == name).count() > 1 {
+            return Err(InputError::at(
+                path,
+                1,
+                InputErrorKind::Message(format!("the header names the column `{name}` twice")),
+            ));
+        }
+    }
+    // A quote that is never closed runs to the end of the file, which the csv reader
+    // takes as one last field: refuse it at the line it opens on.
+    if text.matches('"').count() % 2 == 1 {
+        let at = text.rfind('"').map_or(0, |i| line_at(text, i as u64));
+        return Err(InputError::at(
+            path,
+            at,
+            InputErrorKind::Message("a quoted field that is never closed (an odd number of `\"`)".into()),
+        ));
+    }
     let col: Vec<usize> = columns.into_iter().flatten().collect();
     let mut contents = Contents { path: path.to_owned(), plans: Vec::new(), notes: Vec::new() };
     let mut others: Vec<(usize, String)> = Vec::new();
@@ -421,17 +440,11 @@ fn read_motions(
     if strings.len() == k + 1 && strings.last().is_some_and(|l| l.trim().is_empty()) {
         strings.pop();
     }
-    if strings.len() != k {
-        return Err(InputError {
-            path: path.to_owned(),
-            line: Some(first_line),
-            column: None,
-            kind: InputErrorKind::Invalid {
-                field: "solution_plan".into(),
-                message: format!("expected {k} motion strings, one line per agent, found {}", strings.len()),
-            },
-        });
-    }
+    // Another number of motion strings than agents is a plan with the wrong number of
+    // agents (mapf-validate's `invalid: agent count`, exit 1, as in every other format),
+    // not a file that cannot be read: the strings are read for the agents there are.
+    let count_note =
+        (strings.len() != k).then(|| format!("{} motion string(s) for {k} agent(s)", strings.len()));
     let mut motions = Vec::with_capacity(k);
     let mut total = 0usize;
     for (agent, s) in strings.iter().enumerate() {
@@ -459,8 +472,15 @@ fn read_motions(
         }
         motions.push(steps);
     }
+    let extra = motions.len().saturating_sub(k);
     let current = replay(&motions, instance, Convention::Current);
     let flipped = replay(&motions, instance, Convention::Flipped);
+    if let Some(note) = count_note {
+        // An agent the instance does not have has no start to replay its motions from.
+        let mut places = current;
+        places.extend((0..extra).map(|_| Vec::new()));
+        return Ok((assemble(places, Claims::default(), Meta::default()), note));
+    }
     let fits = |places: &[Vec<Place>]| {
         places.iter().zip(&instance.agents).all(|(p, a)| {
             p.iter().all(|x| matches!(x, Place::Vertex(_)))
@@ -677,6 +697,16 @@ mod tests {
     }
 
     #[test]
+    fn another_number_of_motion_strings_is_a_plan_with_that_many_agents() {
+        let i = inst();
+        let c = parse(&format!("{HEADER}\nm,random,3,2,,7,rrr\n"), "t.csv", &i).unwrap();
+        assert_eq!(c.plans[0].plan.paths.len(), 1);
+        assert!(c.notes[0].ends_with("1 motion string(s) for 2 agent(s)"), "{:?}", c.notes);
+        let c = parse(&format!("{HEADER}\nm,random,3,2,,7,\"rrr\nw\nw\"\n"), "t.csv", &i).unwrap();
+        assert_eq!(c.plans[0].plan.paths.len(), 3);
+    }
+
+    #[test]
     fn errors_name_the_line_and_what_was_expected() {
         let i = inst();
         let cases = [
@@ -686,7 +716,8 @@ mod tests {
             ("{HEADER}\nm,random,3,,,,\n", "t.csv:2: agents: expected a number of agents, found nothing"),
             ("{HEADER}\nm,random,3,2,-1,,\n", "t.csv:2: lower_cost: expected a lower bound on the sum of costs, or nothing, found \"-1\""),
             ("{HEADER}\nm,random,3,2,,7\n", "t.csv:2: expected 7 comma-separated fields as in the header, found 6"),
-            ("{HEADER}\nm,random,3,2,,7,rrr\n", "t.csv:2: solution_plan: expected 2 motion strings, one line per agent, found 1"),
+            ("{HEADER}\nm,random,3,2,,7,\"rrr\n", "t.csv:2: a quoted field that is never closed (an odd number of `\"`)"),
+            ("map_name,{HEADER}\nm,m,random,3,2,,7,rrr\n", "t.csv:1: the header names the column `map_name` twice"),
             ("{HEADER}\nm,random,3,2,,7,\"rrr\nwrxr\"\n", "t.csv:3: solution_plan: agent 1: expected motions u, d, l, r or w, each with an optional count (`5w`), found \"xr\""),
             ("{HEADER}\nm,random,3,2,,7,\"rrr\nw0r\"\n", "t.csv:3: solution_plan: agent 1: expected motions u, d, l, r or w, each with an optional count (`5w`), found \"0r\""),
             ("{HEADER}\nm,random,3,2,,7,\"99999999999999999999w\n\"\n", "t.csv:2: solution_plan: agent 0: expected motions u, d, l, r or w, each with an optional count (`5w`), found \"99999999999999999999w\""),
