@@ -310,11 +310,30 @@ fn r16_render_writes_both_files_or_neither() {
 fn r18_a_drive_that_is_not_mapf_drive_proves_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let r = dir.path().join("r.csv");
+    // /bin/false is refused before any row runs: it does not take mapf-drive's flags.
     let o =
         output(bin("mapf-batch").args(["--scen", SCEN, "-k", "2", "--drive", "/bin/false", "-o"]).arg(&r));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("/bin/false refuses"), "{}", stderr(&o));
+    // A drive that takes the flags but exits 1 without mapf-drive's 'no plan exists'.
+    let fake = dir.path().join("drive");
+    std::fs::write(
+        &fake,
+        "#!/bin/sh\ncase \" $* \" in *\" --help \"*) exit 0;; esac\necho oops >&2\nexit 1\n",
+    )
+    .unwrap();
+    std::fs::set_permissions(&fake, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let o =
+        output(bin("mapf-batch").args(["--scen", SCEN, "-k", "2", "--drive"]).arg(&fake).arg("-o").arg(&r));
     let text = std::fs::read_to_string(&r).unwrap();
     assert!(!text.contains("unsolvable"), "{text}");
     assert!(text.contains(",error,"), "{text}\n{}", stderr(&o));
+    // An unknown flag in the args is refused before anything runs.
+    let t = dir.path().join("t.csv");
+    let o = output(bin("mapf-batch").args(["--scen", SCEN, "-k", "2", "--args", "--bogus", "-o"]).arg(&t));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("refuses \"--bogus\""), "{}", stderr(&o));
+    assert!(!t.exists());
     let o = output(
         bin("mapf-batch")
             .args(["--scen", SCEN, "--agents", "2", "--drive", "/nonexistent", "-o"])

@@ -62,6 +62,58 @@ struct Report {
     iterations: Vec<Iteration>,
 }
 
+/// Checks, before any row runs, that `env`'s `mapf-drive` can be started and takes
+/// every ladder's extra flags (the list's `args` column): it is run once per distinct
+/// flags as `mapf-drive FLAGS --help`, which parses the flags and exits 0 without
+/// running anything.
+///
+/// # Errors
+/// [`Error::Usage`] naming the ladder and `mapf-drive`'s complaint, or that it cannot be
+/// run at all.
+pub fn check_drive(env: &Env, ladders: &[super::task::Ladder]) -> Result<()> {
+    let drive = env.drive.display().to_string();
+    let mut seen = std::collections::HashSet::new();
+    let cancel = Cancel::default();
+    for ladder in ladders {
+        let Some(task) = ladder.rungs.first() else { continue };
+        if !seen.insert(task.key.args.as_str()) {
+            continue;
+        }
+        let mut args: Vec<std::ffi::OsString> = task.key.args.split_whitespace().map(Into::into).collect();
+        args.push("--help".into());
+        let finished = process::run(&Job {
+            solver: &drive,
+            program: &drive,
+            args,
+            stdin: None,
+            timeout: Some(Duration::from_secs(20)),
+            cancel: &cancel,
+            memory: None,
+        });
+        if let Some(signal) = crate::interrupt::pending() {
+            return Err(Error::Interrupted(signal));
+        }
+        match finished {
+            Err(SolverError::NotFound { .. }) => {
+                return Err(Error::Usage(format!(
+                    "cannot run mapf-drive {drive}: no such program (give --drive FILE)"
+                )))
+            }
+            Err(e) => return Err(Error::Usage(format!("cannot run mapf-drive {drive}: {e}"))),
+            Ok(f) if f.exit == Some(Exit::Code(0)) => {}
+            Ok(f) => {
+                let flags = if task.key.args.is_empty() { "no extra flags" } else { task.key.args.as_str() };
+                return Err(Error::Usage(format!(
+                    "{}: {drive} refuses {flags:?}: {}",
+                    ladder.origin,
+                    last_line(&f.stderr_tail)
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Returns the outcome of `task` run under `env`.
 ///
 /// # Errors

@@ -185,6 +185,7 @@ pub fn run_into(
     if let Some(plans) = &options.env.plans {
         plans.prepare(ladders)?;
     }
+    child::check_drive(&options.env, ladders)?;
     let (mut file, resumed) = results::Results::open(path)?;
     let done: HashMap<Key, Status> = resumed.rows.into_iter().map(|r| (r.key, r.outcome.status())).collect();
     let all: Vec<&Key> = ladders.iter().flat_map(|l| l.rungs.iter().map(|t| &t.key)).collect();
