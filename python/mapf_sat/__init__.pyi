@@ -105,7 +105,9 @@ def solve(
     anytime: bool = False,
 ) -> Result:
     """Runs the MDD-SAT search. The GIL is released; Ctrl-C raises KeyboardInterrupt
-    within a second; a timeout gives a "limit" result. Raises ValueError for unknown
+    within a second; a timeout gives a "limit" result with the best plan found (if
+    any) and the proven lower bound. anytime: keep improving the plan until the
+    timeout or a proven optimum. Raises ValueError for unknown
     keyword values, SolverError when the solver fails."""
 
 def validate(

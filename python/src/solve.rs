@@ -387,6 +387,7 @@ fn guarantee(g: Guarantee) -> String {
         Guarantee::Factor(eps) => format!("sum of costs <= {} * optimum", 1.0 + eps.to_f64()),
         Guarantee::AtMost(bound) => format!("sum of costs <= {bound}"),
         Guarantee::MakespanOptimal => "makespan optimal".to_owned(),
+        Guarantee::Valid => "valid".to_owned(),
     }
 }
 

@@ -127,12 +127,19 @@ def test_a_missing_solver_is_a_solvererror(inst):
         mapf_sat.solve(inst, solver="no-such-solver-xyz {}")
 
 
-def test_a_failing_solver_is_a_solvererror(inst):
+def test_a_failing_solver_is_a_solvererror(inst, fixtures):
+    # One agent: the constructive planner's plan meets the lower bound, so no formula is
+    # solved and the solver never runs.
+    assert mapf_sat.solve(inst, solver="false {}").status == "solved"
+    # These 30 agents need a formula (two of them a Delta of 1).
+    inst = mapf_sat.Instance.from_movingai(
+        fixtures / "random-32-32-10.map", fixtures / "random-32-32-10-random-1.scen", agents=30
+    )
     # `false` exits 1 and prints no status line: a failure, never UNSAT.
-    with pytest.raises(mapf_sat.SolverError):
+    with pytest.raises(mapf_sat.SolverError, match="exit code 1"):
         mapf_sat.solve(inst, solver="false {}")
     # A solver that prints garbage.
-    with pytest.raises(mapf_sat.SolverError):
+    with pytest.raises(mapf_sat.SolverError, match="no status line"):
         mapf_sat.solve(inst, solver="echo garbage")
 
 

@@ -7,6 +7,7 @@ import time
 import pytest
 
 import mapf_sat
+from conftest import assert_limit_with_plan
 
 # (map, scen, agents): fixtures the CLI solves in well under a second.
 CASES = [
@@ -89,25 +90,55 @@ def test_pebble_plans_keep_the_pebble_rules(fixtures):
     assert res.sum_of_costs >= optimum(inst)
 
 
-def test_a_timeout_is_a_limit_result_with_the_lower_bound(corridor):
+def test_a_timeout_is_a_limit_result_with_the_best_plan(hard):
     started = time.monotonic()
-    res = mapf_sat.solve(corridor, timeout=0.5)
+    res = mapf_sat.solve(hard, timeout=0.5)
     assert time.monotonic() - started < 5
-    assert res.status == "limit"
-    assert res.reason and res.stats["reason"] == res.reason
-    # Both agents need 5 steps; the lower bound is proven, at least xi0 = 10.
-    assert res.lower_bound >= 10
+    assert_limit_with_plan(hard, res)
     assert json.loads(res.to_json())["status"] == "limit"
-    # The best plan found, once the search keeps one; none can exist here.
-    assert res.paths == [] and res.sum_of_costs is None
+    assert json.loads(res.to_json())["sum_of_costs"] == res.sum_of_costs
 
 
 def test_a_limit_result_from_max_delta(fixtures):
     inst = load(fixtures, "empty-8-8.map", "empty-8-8-random-1.scen", 12)
     assert mapf_sat.solve(inst, max_delta=100).status == "solved"
-    corridor = mapf_sat.Instance(["...."], [(0, 0), (0, 3)], [(0, 3), (0, 0)])
-    res = mapf_sat.solve(corridor, max_delta=3)
+    # Two of these 30 agents need a Delta of 1 (test_stats): max_delta=0 stops short.
+    inst = load(fixtures, "random-32-32-10.map", "random-32-32-10-random-1.scen", 30)
+    res = mapf_sat.solve(inst, max_delta=0)
     assert res.status == "limit" and "max-delta" in res.reason
+    # This limit comes within milliseconds, and in about half the runs before the
+    # constructive planner's first plan: a plan is optional here, but valid if present.
+    if res.paths:
+        assert_limit_with_plan(inst, res)
+    else:
+        assert res.sum_of_costs is None and res.lower_bound >= 720
+
+
+def test_a_corridor_swap_is_unsolvable_at_once(corridor):
+    started = time.monotonic()
+    res = mapf_sat.solve(corridor)
+    assert time.monotonic() - started < 5
+    assert res.status == "unsolvable"
+    assert res.reason
+    assert res.paths == [] and res.sum_of_costs is None
+
+
+def test_anytime_gives_a_valid_plan_within_the_timeout(hard):
+    started = time.monotonic()
+    res = mapf_sat.solve(hard, timeout=1.0, anytime=True)
+    assert time.monotonic() - started < 6
+    assert res.status in ("limit", "solved")
+    v = mapf_sat.validate(hard, res)
+    assert v.valid, v.error
+    assert v.sum_of_costs == res.sum_of_costs >= res.lower_bound
+
+
+def test_anytime_without_a_timeout_proves_the_optimum(fixtures):
+    inst = load(fixtures, "random-32-32-10.map", "random-32-32-10-random-1.scen", 20)
+    res = mapf_sat.solve(inst, anytime=True)
+    assert res.status == "solved"
+    assert res.sum_of_costs == res.lower_bound == optimum(inst)
+    assert mapf_sat.validate(inst, res).valid
 
 
 def test_an_unreachable_goal_is_unsolvable():
@@ -147,7 +178,7 @@ def test_write(tmp_path, fixtures, fmt):
         assert text == res.to_json()
 
 
-def test_solver_processes(fixtures, corridor):
+def test_solver_processes(fixtures, hard):
     from conftest import has, require
 
     require("kissat", has("kissat"))
@@ -157,4 +188,4 @@ def test_solver_processes(fixtures, corridor):
     assert res.sum_of_costs == optimum(inst)
     res = mapf_sat.solve(inst, solver="kissat -q {}")
     assert res.sum_of_costs == optimum(inst)
-    assert mapf_sat.solve(corridor, solver="kissat", timeout=1).status == "limit"
+    assert_limit_with_plan(hard, mapf_sat.solve(hard, solver="kissat", timeout=1))

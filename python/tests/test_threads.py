@@ -11,13 +11,13 @@ import time
 import pytest
 
 import mapf_sat
-from conftest import CORRIDOR, CORRIDOR_GOALS, CORRIDOR_STARTS
+from conftest import HARD_AGENTS, HARD_MAP, HARD_SCEN, assert_limit_with_plan
 
 
-def test_the_main_thread_runs_during_a_solve_in_another(corridor):
+def test_the_main_thread_runs_during_a_solve_in_another(hard):
     started = time.monotonic()
     res = []
-    solver = threading.Thread(target=lambda: res.append(mapf_sat.solve(corridor, timeout=1.5)))
+    solver = threading.Thread(target=lambda: res.append(mapf_sat.solve(hard, timeout=1.5)))
     solver.start()
     time.sleep(0.3)  # the solve is under way
     ticks = []
@@ -25,13 +25,13 @@ def test_the_main_thread_runs_during_a_solve_in_another(corridor):
         ticks.append(time.monotonic())
         time.sleep(0.01)
     solver.join()
-    assert res[0].status == "limit"
+    assert_limit_with_plan(hard, res[0])
     assert time.monotonic() - started >= 1.4
     # The main thread kept waking up while the solve ran.
     assert len(ticks) > 20
 
 
-def test_pure_python_progresses_during_a_solve_in_the_main_thread(corridor):
+def test_pure_python_progresses_during_a_solve_in_the_main_thread(hard):
     counter = [0]
     stop = threading.Event()
 
@@ -43,7 +43,7 @@ def test_pure_python_progresses_during_a_solve_in_the_main_thread(corridor):
     t.start()
     time.sleep(0.1)
     before = counter[0]
-    mapf_sat.solve(corridor, timeout=1.0)
+    assert mapf_sat.solve(hard, timeout=1.0).status == "limit"
     during = counter[0] - before
     stop.set()
     t.join()
@@ -54,7 +54,7 @@ CHILD = textwrap.dedent(
     f"""
     import sys, time
     import mapf_sat
-    inst = mapf_sat.Instance({CORRIDOR!r}, {CORRIDOR_STARTS!r}, {CORRIDOR_GOALS!r})
+    inst = mapf_sat.Instance.from_movingai({str(HARD_MAP)!r}, {str(HARD_SCEN)!r}, agents={HARD_AGENTS})
     solver = sys.argv[1] if len(sys.argv) > 1 else None
     print("solving", flush=True)
     try:
@@ -124,7 +124,7 @@ def test_a_handler_that_does_not_raise_lets_the_solve_go_on():
         signal.signal(signal.SIGINT, lambda *a: seen.append(1))
         print("solving", flush=True)
         res = mapf_sat.solve(inst, timeout=2.5)
-        print(res.status, len(seen), flush=True)
+        print(res.status, len(seen), bool(mapf_sat.validate(inst, res)), flush=True)
         """
     )
     proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True)
@@ -132,7 +132,7 @@ def test_a_handler_that_does_not_raise_lets_the_solve_go_on():
         assert proc.stdout.readline().strip() == "solving"
         time.sleep(1.0)
         proc.send_signal(signal.SIGINT)
-        assert proc.stdout.readline().split() == ["limit", "1"]
+        assert proc.stdout.readline().split() == ["limit", "1", "True"]
         assert proc.wait(timeout=10) == 0
     finally:
         proc.kill()
