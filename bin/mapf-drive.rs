@@ -102,6 +102,11 @@ struct Args {
     /// Default engine: start at Delta = 0 instead of at a lower bound.
     #[arg(long, help_heading = "Engine")]
     no_lower_bound: bool,
+    /// Either engine: no constructive planner or neighbourhood search beside the SAT
+    /// search, so no incumbent: the SAT search alone decides, and a limit result has no
+    /// plan (answers are then the same from run to run; docs/engine.md#the-incumbent).
+    #[arg(long, help_heading = "Engine", conflicts_with = "anytime")]
+    no_planner: bool,
     #[command(flatten)]
     output: OutputArgs,
     #[command(flatten)]
@@ -160,6 +165,7 @@ fn run(args: &Args) -> Result<u8> {
             },
             lazy_widening: !args.no_lazy_widening,
             lower_bound: !args.no_lower_bound,
+            planner: !args.no_planner,
         },
         solver: args.solver.clone(),
         refute: args.certify.certify,
@@ -189,7 +195,7 @@ fn run(args: &Args) -> Result<u8> {
             mapf_sat::diag!("{}", progress::line(it));
         }
         Event::Bounds { cost, lower, seconds } => {
-            eprintln!("{}", progress::bounds_line(cost, lower, seconds))
+            mapf_sat::diag!("{}", progress::bounds_line(cost, lower, seconds))
         }
     });
     drop(ticker);
@@ -240,10 +246,21 @@ fn run(args: &Args) -> Result<u8> {
                 .then(|| certify_bound(&records, &partial.proof, &mut partial.iterations));
             let paths = partial.best.as_ref().map(|b| b.0.clone()).unwrap_or_default();
             let status = Status::Limit { reason: partial.reason.clone() };
-            exported?;
+            let exported = exported?;
             write_plan(paths, status, partial.lower_bound, &partial.iterations, certified)?;
             if !quiet {
-                eprintln!("{}", best_line(&partial));
+                mapf_sat::diag!("{}", best_line(&partial));
+            }
+            // The formulas whose answers were known before a signal are whole files in
+            // the manifest: say so.
+            if let (Some(signal), Some(s)) = (partial.signal, &exported) {
+                if !s.written.is_empty() {
+                    mapf_sat::diag!(
+                        "mapf-drive: interrupted by {}: {}",
+                        mapf_sat::interrupt::name(signal),
+                        s.line()
+                    );
+                }
             }
             return Err(mapf_sat::Error::Stopped(partial));
         }

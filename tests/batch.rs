@@ -48,14 +48,18 @@ fn answers(path: &Path) -> BTreeMap<String, String> {
     let mut out = BTreeMap::new();
     for r in rows {
         let o = &r.outcome;
-        let answer = format!(
-            "{} {:?} {:?} {:?} {}",
-            o.status().word(),
-            o.sum_of_costs,
-            o.lower_bound,
-            o.makespan,
-            o.iterations
-        );
+        // Since issue 17 an answer may come from the incumbent, whose search races the SAT
+        // side: only an optimal row's sum of costs and a row's status and lower bound are
+        // the same from run to run (the plan, its makespan and the iterations may differ;
+        // bounded and unbounded costs and bounds too).
+        let key = r.key.to_string();
+        let answer = match o.status().word() {
+            "solved" if key.contains(" optimal ") => {
+                format!("solved {:?} {:?}", o.sum_of_costs, o.lower_bound)
+            }
+            "limit" if key.contains(" optimal ") => format!("limit {:?}", o.lower_bound),
+            word => word.to_owned(),
+        };
         assert!(out.insert(r.key.to_string(), answer).is_none(), "{}: {} twice", path.display(), r.key);
     }
     out
@@ -75,7 +79,7 @@ fn a_list_runs_once_and_resumes_to_nothing() {
     assert_eq!(rows.len(), 12, "{rows:#?}");
     assert!(rows.values().all(|a| a.starts_with("solved ")), "{rows:#?}");
     let k20 = rows.iter().find(|(k, _)| k.ends_with("K=20 optimal embedded") && k.contains(SCEN)).unwrap();
-    assert!(k20.1.starts_with("solved Some(474) Some(474) Some(53)"), "{k20:?}");
+    assert_eq!(k20.1, "solved Some(474) Some(474)", "{k20:?}");
     // One plan file per row, each valid.
     let files: Vec<_> = std::fs::read_dir(&plans).unwrap().map(|e| e.unwrap().path()).collect();
     assert_eq!(files.len(), 12);
@@ -168,8 +172,12 @@ fn a_rows_outcome_gives_its_tracker_row() {
     let head = format!("{}\nrandom-32-32-10,random,1,20,474,474,\"", tracker::HEADER);
     assert!(solved.starts_with(&head), "{solved}");
     assert_eq!(solved.matches('\n').count(), 21, "the header, then one motion string per agent: {solved}");
-    // A limit result: the proven bound alone.
-    assert_eq!(row("--max-delta 0"), format!("{}\nrandom-32-32-10,random,1,20,474,,\n", tracker::HEADER));
+    // A limit result: the proven bound, and the best plan found (issue 17), at or above it.
+    let limit = row("--max-delta 0 --engine classic");
+    let head = format!("{}\nrandom-32-32-10,random,1,20,474,", tracker::HEADER);
+    assert!(limit.starts_with(&head), "{limit}");
+    let cost: u64 = limit[head.len()..].split(',').next().unwrap().parse().expect(&limit);
+    assert!(cost >= 474, "{limit}");
 }
 
 fn run_validate(scen: &Path, k: usize, plan: &Path) -> Output {
@@ -269,7 +277,7 @@ fn a_second_batch_on_the_same_file_is_refused_and_sigint_or_sigterm_keeps_the_ro
     let o = batch(&args);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let rows = answers(&out);
-    assert!(rows.values().last().unwrap().starts_with("limit None Some("), "{rows:#?}");
+    assert!(rows.values().last().unwrap().starts_with("limit Some("), "{rows:#?}");
 }
 
 #[test]

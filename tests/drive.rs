@@ -186,10 +186,14 @@ fn every_preset_finds_the_optimum() {
             // A solver process gets the classic loop under either engine.
             assert_eq!(engine_ran, engine == "default" && program == "embedded", "{solver} {engine}");
             if !engine_ran {
-                // Delta = 0 was UNSAT, Delta = 1 SAT: both answers came from this solver.
+                // Delta = 0 was UNSAT, Delta = 1 SAT: both answers came from this solver
+                // (under the default engine the incumbent may already cost the bound that
+                // the UNSAT answer proved, and end the search there: issue 17).
                 let answers: Vec<&str> =
                     iterations.iter().map(|i| i["answer"].as_str().unwrap_or("")).collect();
-                assert_eq!(answers, ["UNSAT", "SAT"], "{solver} {engine}");
+                let expected: &[&[&str]] =
+                    if engine == "classic" { &[&["UNSAT", "SAT"]] } else { &[&["UNSAT", "SAT"], &["UNSAT"]] };
+                assert!(expected.contains(&answers.as_slice()), "{solver} {engine}: {answers:?}");
             }
         }
     }
@@ -298,8 +302,15 @@ fn exit_codes_of_the_search() {
     // A goal nobody can reach: no plan exists.
     let (code, plan, stderr) = drive(&["--graph", "fixtures/bad/unreachable.json"]);
     assert_eq!((code, plan.is_none()), (1, true), "{stderr}");
-    // Two agents swapping on one edge never fit: --max-delta is a limit, not an answer.
+    // Two agents swapping on one edge: the constructive planner's search runs out of
+    // configurations, which proves that no plan exists (issue 17), before any --max-delta.
     let (code, _, stderr) = drive(&["--graph", "fixtures/tiny/swap.json", "--max-delta", "3", "-q"]);
+    assert_eq!(code, 1, "{stderr}");
+    assert!(stderr.contains("no plan exists"), "{stderr}");
+    // --max-delta is a limit, not an answer.
+    let scen = "fixtures/random-32-32-10-random-1.scen";
+    let (code, _, stderr) =
+        drive(&["--scen", scen, "--agents", "20", "--max-delta", "0", "--engine", "classic"]);
     assert_eq!(code, 4, "{stderr}");
     assert!(stderr.contains("limit reached"), "{stderr}");
     // A solver that is not installed.

@@ -42,6 +42,7 @@ fn technique_sets() -> Vec<(&'static str, Techniques)> {
         lazy_conflicts: Some(false),
         lazy_widening: false,
         lower_bound: false,
+        planner: false,
     };
     vec![
         ("none", none),
@@ -50,6 +51,7 @@ fn technique_sets() -> Vec<(&'static str, Techniques)> {
         ("lazy-conflicts", Techniques { lazy_conflicts: Some(true), ..none }),
         ("lazy-widening", Techniques { lazy_widening: true, ..none }),
         ("lower-bound", Techniques { lower_bound: true, ..none }),
+        ("planner", Techniques { planner: true, ..none }),
         ("default", Techniques::default()),
     ]
 }
@@ -106,12 +108,14 @@ fn check_run(
     config.cardinality = Some(if t.n % 2 == 0 { Cardinality::Totalizer } else { Cardinality::Seqcounter });
     let dist = mapf_sat::distances::Distances::new(instance).expect("reachable goals");
     if soc.is_none() {
-        // No plan exists although every goal is reachable: the engine must not find one.
+        // No plan exists although every goal is reachable: the engine must not find one;
+        // the constructive planner's exhausted search may prove it (issue 17).
         config.max_delta = Some(4);
         match search::run(instance, &config, &mut Embedded, |_| {}) {
             Err(Error::Stopped(p)) => {
                 assert!(p.best.is_none(), "{what}: a plan of an unsolvable instance");
             }
+            Err(Error::Unsolvable(_)) => {}
             other => panic!("{what}: expected a limit, got {:?}", other.map(|o| o.sum_of_costs)),
         }
         return;

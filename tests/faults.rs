@@ -84,11 +84,19 @@ fn every_fault_is_reported_as_itself() {
         assert!(stderr.contains(words), "{mode}: expected {words:?} in {stderr}");
         assert!(!stderr.contains("UNSAT"), "{mode} reported as UNSAT: {stderr}");
         if code == 4 {
-            // A limit writes what was proved, never a plan it did not find.
+            // A limit writes what was proved, and the best plan the constructive planner
+            // found beside the solver (issue 17), never one from the faulty solver.
             let result: serde_json::Value = serde_json::from_slice(&out.stdout).expect("limit result JSON");
             assert_eq!(result["status"], "limit", "{mode}: {result}");
-            assert_eq!(result["agents"], serde_json::json!([]), "{mode}: {result}");
             assert!(result["lower_bound"].is_u64(), "{mode}: {result}");
+            if result["agents"] != serde_json::json!([]) {
+                let text = serde_json::to_vec(&result).expect("json");
+                let v = crate::util::run(
+                    bin("mapf-validate").args(["--scen", "fixtures/tiny/pocket.scen", "-"]),
+                    &text,
+                );
+                assert_eq!(v.status.code(), Some(0), "{mode}: {}", String::from_utf8_lossy(&v.stdout));
+            }
         } else {
             assert!(out.stdout.is_empty(), "{mode}: a plan was written");
         }

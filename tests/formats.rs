@@ -131,6 +131,8 @@ fn a_limit_result_is_each_formats_no_plan_with_its_bound() {
                 k,
                 "--max-delta",
                 "0",
+                // No constructive planner: no incumbent, so the limit has no plan.
+                "--no-planner",
                 "-q",
                 "--format",
                 format,

@@ -280,7 +280,11 @@ fn r11_sighup_is_a_clean_stop_that_leaves_no_temp_file() {
     let o = child.wait_with_output().unwrap();
     assert_eq!(o.status.code(), Some(129), "{}", stderr(&o));
     assert!(stderr(&o).contains("interrupted by SIGHUP"), "{}", stderr(&o));
-    assert!(!plan.exists());
+    // mapf-drive writes its limit result on a signal (issue 17): whole, or not at all.
+    if plan.exists() {
+        let text = std::fs::read_to_string(&plan).unwrap();
+        assert!(text.contains("\"status\": \"limit\"") && text.contains("interrupted by SIGHUP"), "{text}");
+    }
     assert!(leftovers(dir.path()).is_empty(), "{:?}", leftovers(dir.path()));
     assert_eq!(std::fs::read_dir(&tmp).unwrap().count(), 0, "the solver's formula was left");
 }
@@ -435,7 +439,9 @@ fn r15_an_interrupted_export_says_what_it_kept() {
     unsafe { libc::kill(i32::try_from(child.id()).unwrap(), libc::SIGINT) };
     let o = child.wait_with_output().unwrap();
     assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
-    assert!(o.stdout.is_empty());
+    // mapf-drive's limit result (issue 17): what the run proved, and its best plan if any.
+    let result: serde_json::Value = serde_json::from_slice(&o.stdout).expect("a limit result");
+    assert_eq!(result["status"], "limit", "{result}");
     let kept = std::fs::read_dir(&export)
         .unwrap()
         .filter(|e| e.as_ref().unwrap().path().to_string_lossy().ends_with(".cnf.xz"))
@@ -475,8 +481,22 @@ fn each_binary_gives_each_code_of_the_table() {
         ("mapf-drive", I.to_vec(), 0),
         ("mapf-drive", UNREACHABLE.to_vec(), 1),
         ("mapf-drive", BAD.to_vec(), 2),
-        ("mapf-drive", [I, &["--solver", "fixtures/fake-solver segv {}"]].concat(), 3),
-        ("mapf-drive", vec!["--graph", "fixtures/tiny/swap.json", "--max-delta", "3"], 4),
+        ("mapf-drive", [I, &["--solver", "fixtures/fake-solver segv {}", "--no-planner"]].concat(), 3),
+        ("mapf-drive", vec!["--graph", "fixtures/tiny/swap.json", "--max-delta", "3"], 1),
+        (
+            "mapf-drive",
+            vec![
+                "--scen",
+                "fixtures/random-32-32-10-random-1.scen",
+                "-k",
+                "20",
+                "--max-delta",
+                "0",
+                "--engine",
+                "classic",
+            ],
+            4,
+        ),
         ("mapf-decode", [I, &[unsat.as_str()]].concat(), 1),
         ("mapf-decode", [I, &[garbage.as_str()]].concat(), 2),
         ("mapf-decode", [I, &[unknown.as_str()]].concat(), 4),

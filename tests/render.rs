@@ -189,7 +189,10 @@ fn a_limit_result_without_a_plan_is_drawn_as_such() {
     let dir = tempfile::tempdir().unwrap();
     let result = dir.path().join("limit.json");
     let scen = ["--scen", "fixtures/random-32-32-10-random-1.scen", "--agents", "20"];
-    let out = run(bin("mapf-drive").args(scen).args(["--max-delta", "0", "-q", "-o"]).arg(&result), b"");
+    let out = run(
+        bin("mapf-drive").args(scen).args(["--max-delta", "0", "--no-planner", "-q", "-o"]).arg(&result),
+        b"",
+    );
     assert_eq!(out.status.code(), Some(4));
     let (code, svg, stderr) = render(&[&scen[..], &[result.to_str().unwrap()]].concat());
     assert_eq!(code, 0, "{stderr}");

@@ -76,7 +76,7 @@ pub(super) fn run(
     let halt = Cancel::default();
     let unsolvable = AtomicBool::new(false);
     let iterations = Mutex::new(Vec::<Iteration>::new());
-    let helpers = config.jobs.max(2) - 1;
+    let helpers = if config.techniques.planner { config.jobs.max(2) - 1 } else { 0 };
     // The neighbourhood search needs a sum-of-costs objective; `--engine classic` is
     // the measured baseline and gets it only when asked (`--anytime`).
     let improve = !makespan && (config.anytime || config.engine != Engine::Classic);

@@ -69,6 +69,10 @@ pub struct Techniques {
     pub lazy_widening: bool,
     /// A lower bound before the first formula (off: Delta starts at 0).
     pub lower_bound: bool,
+    /// The constructive planner and the neighbourhood search beside the SAT side, with
+    /// either engine ([`crate::search::incumbent`]; off: no incumbent, the SAT side alone,
+    /// whose answers are the same from run to run).
+    pub planner: bool,
 }
 
 impl Default for Techniques {
@@ -79,6 +83,7 @@ impl Default for Techniques {
             lazy_conflicts: None,
             lazy_widening: true,
             lower_bound: true,
+            planner: true,
         }
     }
 }
