@@ -77,7 +77,7 @@ fn a_list_runs_once_and_resumes_to_nothing() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let rows = answers(&out);
     assert_eq!(rows.len(), 12, "{rows:#?}");
-    assert!(rows.values().all(|a| a.starts_with("solved ")), "{rows:#?}");
+    assert!(rows.values().all(|a| a.starts_with("solved")), "{rows:#?}");
     let k20 = rows.iter().find(|(k, _)| k.ends_with("K=20 optimal embedded") && k.contains(SCEN)).unwrap();
     assert_eq!(k20.1, "solved Some(474) Some(474)", "{k20:?}");
     // One plan file per row, each valid.

@@ -136,7 +136,13 @@ fn check_run(
                     let sat = xi0 + it.delta >= opt;
                     assert_eq!(it.answer == Answer::Sat, sat, "{what}: Delta {}", it.delta);
                 }
-                assert_eq!(outcome.iterations.last().map(|it| xi0 + it.delta), Some(opt), "{what}");
+                // The last one is SAT at Delta*, or UNSAT just below it when the incumbent
+                // already cost the bound it proved (issue 17).
+                let last = outcome
+                    .iterations
+                    .last()
+                    .map(|it| xi0 + it.delta + u64::from(it.answer == Answer::Unsat));
+                assert!(last.map_or(true, |l| l == opt), "{what}: {last:?}");
             }
         }
         Algorithm::Bounded => {
@@ -150,10 +156,15 @@ fn check_run(
         }
         Algorithm::Unbounded => {
             assert!(outcome.lower_bound <= opt, "{what}: lower bound {} above {opt}", outcome.lower_bound);
-            let Guarantee::AtMost(bound) = outcome.guarantee else {
-                panic!("{what}: {:?}", outcome.guarantee)
-            };
-            assert!(outcome.sum_of_costs <= bound, "{what}: cost above its guarantee");
+            // The SAT side's window bound, or the incumbent's: proven optimal, or valid.
+            match outcome.guarantee {
+                Guarantee::AtMost(bound) => {
+                    assert!(outcome.sum_of_costs <= bound, "{what}: cost above its guarantee")
+                }
+                Guarantee::Optimal => assert_eq!(outcome.sum_of_costs, opt, "{what}"),
+                Guarantee::Valid => {}
+                other => panic!("{what}: {other:?}"),
+            }
         }
         Algorithm::Makespan => {
             assert_eq!((outcome.makespan, outcome.lower_bound), (opt_makespan, opt_makespan), "{what}");

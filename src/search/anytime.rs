@@ -114,6 +114,18 @@ pub(super) fn run(
             emit(event);
         };
         let searched = sat_side(instance, &sat_config, dist, solver, &incumbent, &mut forward);
+        // A limit of the SAT side's own (--max-delta, a solver's) leaves the time limit:
+        // the helpers' first plan, or their proof that none exists, is still to come.
+        if matches!(searched, Err(Error::Stopped(_))) && !incumbent.met() {
+            let out_of_time = || config.timeout.is_some_and(|t| started.elapsed() >= t);
+            while incumbent.cost().is_none()
+                && !handles.iter().all(|h| h.is_finished())
+                && !out_of_time()
+                && crate::interrupt::pending().is_none()
+            {
+                std::thread::sleep(std::time::Duration::from_millis(2));
+            }
+        }
         // Past the SAT side's end, only a met rule's polish (bounded) is left to the helpers.
         if !(incumbent.met() && searched.is_err()) {
             halt.raise();
