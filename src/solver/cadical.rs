@@ -14,8 +14,7 @@
 //! CaDiCaL kept across calls, fed only the clauses added since the last one, deciding
 //! under assumptions (no proof: the engine's answers are not what `--certify` checks).
 
-use super::incremental::{Incremental, Verdict};
-use super::{check, Answer, Limits, Solve, SolverError, Stopper};
+use super::{check, Answer, Incremental, Limits, Solve, SolverError, Stopper, Verdict};
 use crate::cnf::Cnf;
 use cadical_sys::{CaDiCal, Status, Terminator};
 use std::path::Path;

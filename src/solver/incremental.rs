@@ -17,32 +17,9 @@ use crate::cnf::Cnf;
 use batsat::{lbool, Callbacks, Lit, SolverInterface, SolverOpts};
 use std::cell::RefCell;
 
-/// What one call decided.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub enum Verdict {
-    /// Satisfiable: `[v]` is variable `v`'s value (`[0]` unused), checked.
-    Sat(Vec<bool>),
-    /// Unsatisfiable under the assumptions: the assumptions in the solver's final
-    /// conflict (all of them where the solver cannot say).
-    Unsat {
-        /// The failed assumptions.
-        failed: Vec<i32>,
-    },
-}
-
-/// A solver that keeps its clauses and learned clauses across calls.
-pub trait Incremental {
-    /// Returns the solver's name as errors and plans show it.
-    fn name(&self) -> String;
-
-    /// Decides `cnf` under `assumptions` (literals taken as true for this call only).
-    /// `cnf` holds every clause of every earlier call to this solver, and maybe more:
-    /// the solver takes the new ones. Call [`solve`], which checks the model.
-    ///
-    /// # Errors
-    /// A [`SolverError`] for everything that is not a trustworthy answer.
-    fn decide(&mut self, cnf: &Cnf, assumptions: &[i32], limits: &Limits) -> Result<Verdict, SolverError>;
-}
+// The interface lives in the solver module, which both this file and cadical.rs
+// implement it from: neither imports the other for it.
+pub use super::{Incremental, Verdict};
 
 /// Decides `cnf` under `assumptions` with `solver` and checks a model against every
 /// clause and assumption.

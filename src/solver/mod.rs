@@ -28,7 +28,6 @@ pub(crate) mod process;
 #[cfg(feature = "cadical")]
 pub use cadical::EmbeddedCadical;
 pub use embedded::Embedded;
-pub use incremental::{Incremental, Verdict};
 pub use presets::{External, Output, Preset, PRESETS};
 pub use process::TERM_GRACE;
 
@@ -560,4 +559,31 @@ impl SolverError {
 /// Returns the model in `literals` as the answer, after checking it against `cnf`.
 fn checked(solver: &str, cnf: &Cnf, literals: &[i32]) -> Result<Answer, SolverError> {
     check::model(cnf, literals).map(Answer::Sat).map_err(|e| SolverError::check(solver, e))
+}
+
+/// What one call decided.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Verdict {
+    /// Satisfiable: `[v]` is variable `v`'s value (`[0]` unused), checked.
+    Sat(Vec<bool>),
+    /// Unsatisfiable under the assumptions: the assumptions in the solver's final
+    /// conflict (all of them where the solver cannot say).
+    Unsat {
+        /// The failed assumptions.
+        failed: Vec<i32>,
+    },
+}
+
+/// A solver that keeps its clauses and learned clauses across calls.
+pub trait Incremental {
+    /// Returns the solver's name as errors and plans show it.
+    fn name(&self) -> String;
+
+    /// Decides `cnf` under `assumptions` (literals taken as true for this call only).
+    /// `cnf` holds every clause of every earlier call to this solver, and maybe more:
+    /// the solver takes the new ones. Call [`incremental::solve`], which checks the model.
+    ///
+    /// # Errors
+    /// A [`SolverError`] for everything that is not a trustworthy answer.
+    fn decide(&mut self, cnf: &Cnf, assumptions: &[i32], limits: &Limits) -> Result<Verdict, SolverError>;
 }
