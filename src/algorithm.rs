@@ -135,28 +135,49 @@ impl Eps {
 
 /// An eps that is not a non-negative decimal of at most 18 decimal places.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("expected a non-negative decimal eps such as 0.1 (at most 18 decimal places), found {0:?}")]
+#[error("expected a non-negative decimal eps such as 0.1 or 1e-5 (at most 18 decimal places), found {0:?}")]
 pub struct ParseEpsError(String);
 
 impl FromStr for Eps {
     type Err = ParseEpsError;
 
-    /// Parses `D`, `D.D...` or `.D...` (digits only; no sign, no exponent).
+    /// Parses `D`, `D.D...` or `.D...`, optionally with an exponent `e-5` / `E+2` (as
+    /// plan files and other tools write small eps: `1e-05`), kept exact; no sign.
     fn from_str(s: &str) -> Result<Eps, ParseEpsError> {
         let bad = || ParseEpsError(s.to_owned());
-        let (int, frac) = s.split_once('.').unwrap_or((s, ""));
-        if (int.is_empty() && frac.is_empty())
-            || !(int.bytes().chain(frac.bytes()).all(|b| b.is_ascii_digit()))
-        {
+        let (mantissa, exp) = match s.split_once(['e', 'E']) {
+            Some((m, e)) => (m, e.parse::<i32>().map_err(|_| bad())?),
+            None => (s, 0),
+        };
+        let Eps { mut units, scale } = parse_decimal(mantissa).ok_or_else(bad)?;
+        let mut scale = i64::from(scale) - i64::from(exp);
+        while scale < 0 {
+            units = units.checked_mul(10).ok_or_else(bad)?;
+            scale += 1;
+        }
+        let scale = u32::try_from(scale).map_err(|_| bad())?;
+        // `10e-1` is 1: trailing zeros go before the scale is bounded.
+        let eps = Eps { units, scale }.reduced();
+        if eps.scale > MAX_EPS_SCALE {
             return Err(bad());
         }
-        let frac = frac.trim_end_matches('0');
-        let scale = u32::try_from(frac.len()).ok().filter(|&s| s <= MAX_EPS_SCALE).ok_or_else(bad)?;
-        let digits = format!("{int}{frac}");
-        let digits = digits.trim_start_matches('0');
-        let units = if digits.is_empty() { 0 } else { digits.parse::<u64>().map_err(|_| bad())? };
-        Ok(Eps { units, scale })
+        Ok(eps)
     }
+}
+
+/// Returns the eps a plain decimal `D`, `D.D...` or `.D...` names (trailing zeros of
+/// the fraction dropped; the scale not yet bounded), or `None`.
+fn parse_decimal(s: &str) -> Option<Eps> {
+    let (int, frac) = s.split_once('.').unwrap_or((s, ""));
+    if (int.is_empty() && frac.is_empty()) || !int.bytes().chain(frac.bytes()).all(|b| b.is_ascii_digit()) {
+        return None;
+    }
+    let frac = frac.trim_end_matches('0');
+    let scale = u32::try_from(frac.len()).ok()?;
+    let digits = format!("{int}{frac}");
+    let digits = digits.trim_start_matches('0');
+    let units = if digits.is_empty() { 0 } else { digits.parse::<u64>().ok()? };
+    Some(Eps { units, scale })
 }
 
 impl fmt::Display for Eps {
@@ -236,7 +257,10 @@ mod tests {
         assert_eq!(e.to_string(), "0.29");
         assert_eq!("0.050".parse::<Eps>().unwrap().to_string(), "0.05");
         assert_eq!("2".parse::<Eps>().unwrap().to_string(), "2");
-        assert!("1e-2".parse::<Eps>().is_err());
+        assert_eq!("1e-2".parse::<Eps>().unwrap(), "0.01".parse::<Eps>().unwrap());
+        assert_eq!("1e-05".parse::<Eps>().unwrap().to_string(), "0.00001");
+        assert_eq!("2.5E+1".parse::<Eps>().unwrap().to_string(), "25");
+        assert!("1e-19".parse::<Eps>().is_err() && "1e".parse::<Eps>().is_err());
         assert!("-0.1".parse::<Eps>().is_err());
         assert_eq!(Eps::default().to_string(), "0.01");
         assert!(e.allows(129, 100) && !e.allows(130, 100));

@@ -27,7 +27,7 @@ const CASES: &[(&[&str], i32)] = &[
     (&["--scen", "fixtures/bad/two-agents.scen", "--agents", "3"], 2),
     (&["--scen", "fixtures/bad/two-agents.scen", "--agents", "0"], 2),
     (&["--scen", "fixtures/bad/two-agents.scen", "--agents", "-1"], 2),
-    (&["--scen", "fixtures/bad/two-agents.scen", "--eps", "1e-2"], 2),
+    (&["--scen", "fixtures/bad/two-agents.scen", "--eps", "1e-2x"], 2),
     (&["--scen", "fixtures/bad/two-agents.scen", "--eps", "0.1", "--unbounded"], 2),
     (&["--scen", "fixtures/bad/two-agents.scen", "--algorithm", "makespan", "--eps", "0.1"], 2),
     (&["--scen", "fixtures/bad/two-agents.scen", "--makespan", "2"], 2),

@@ -640,3 +640,14 @@ fn r12_r13_tracker_agent_count_is_invalid_and_lenient_reads_are_refused() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("the file is for another instance"), "{}", stderr(&o));
 }
+
+#[test]
+fn r20_eps_reads_the_same_on_the_command_line_as_in_plans() {
+    let o = output(
+        bin("mapf-encode")
+            .args(["--map", MAP, "--scen", SCEN, "-k", "2", "--eps", "1e-5"])
+            .stdout(Stdio::piped()),
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("c param algorithm bounded"));
+}
