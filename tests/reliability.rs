@@ -651,3 +651,31 @@ fn r20_eps_reads_the_same_on_the_command_line_as_in_plans() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(String::from_utf8_lossy(&o.stdout).contains("c param algorithm bounded"));
 }
+
+#[test]
+fn r11_encode_stopped_by_a_signal_leaves_no_temp_file() {
+    for (signal, code) in [(libc::SIGHUP, 129), (libc::SIGTERM, 143), (libc::SIGINT, 130)] {
+        let dir = tempfile::tempdir().unwrap();
+        let cnf = dir.path().join("f.cnf");
+        // A formula of about 150 MB: a second or so of work after the output is opened.
+        let child = bin("mapf-encode")
+            .args(["--scen", "fixtures/random-32-32-10-random-1.scen", "-k", "60", "--delta", "30", "-o"])
+            .arg(&cnf)
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let t0 = Instant::now();
+        while leftovers(dir.path()).is_empty() {
+            assert!(t0.elapsed() < Duration::from_secs(20), "the temp file never appeared");
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        // SAFETY: a signal to our own child.
+        unsafe { libc::kill(i32::try_from(child.id()).unwrap(), signal) };
+        let o = child.wait_with_output().unwrap();
+        assert_eq!(o.status.code(), Some(code), "{}", stderr(&o));
+        assert!(!cnf.exists(), "a formula was written");
+        assert!(leftovers(dir.path()).is_empty(), "{:?}", leftovers(dir.path()));
+    }
+}
