@@ -732,7 +732,8 @@ mod tests {
         assert_eq!("2".parse::<Eps>().unwrap().to_string(), "2");
         assert_eq!(".25".parse::<Eps>().unwrap().to_string(), "0.25");
         assert_eq!("0".parse::<Eps>().unwrap().to_string(), "0");
-        for bad in ["", ".", "-0.1", "1e-3", "0.1.2", " 1", "0.0000000000000000001"] {
+        assert_eq!("1e-3".parse::<Eps>().unwrap().to_string(), "0.001");
+        for bad in ["", ".", "-0.1", "1e-3x", "e-3", "0.1.2", " 1", "0.0000000000000000001"] {
             assert!(bad.parse::<Eps>().is_err(), "{bad:?}");
         }
         assert_eq!(Eps::from_f64(0.1), Some(e));
