@@ -208,7 +208,8 @@ fn run(args: &Args) -> Result<u8> {
         let text = plan::write(&plan, &instance, args.format.format)?;
         let output =
             output.take().ok_or_else(|| mapf_sat::Error::Usage("the plan is written once".into()))?;
-        output.write(|out| out.write_all(text.as_bytes()))
+        output.write(|out| out.write_all(text.as_bytes()))?;
+        Ok::<(), mapf_sat::Error>(())
     };
     let mut outcome = match searched {
         Ok(outcome) => outcome,

@@ -171,7 +171,7 @@ impl OutputArgs {
     /// # Errors
     /// As [`Output::open`].
     pub fn open(&self, inputs: &[&Path]) -> Result<Output> {
-        Output::open(self.output.as_deref(), inputs)
+        Ok(Output::open(self.output.as_deref(), inputs)?)
     }
 }
 

@@ -91,6 +91,24 @@ pub enum Error {
     Batch(#[from] crate::batch::BatchError),
 }
 
+impl From<crate::lock::LockError> for Error {
+    fn from(e: crate::lock::LockError) -> Error {
+        match e {
+            crate::lock::LockError::Io { path, source } => Error::Io { path, source },
+            crate::lock::LockError::Interrupted(signal) => Error::Interrupted(signal),
+        }
+    }
+}
+
+impl From<crate::output::OutputError> for Error {
+    fn from(e: crate::output::OutputError) -> Error {
+        match e {
+            crate::output::OutputError::Io { path, source } => Error::Io { path, source },
+            refused @ crate::output::OutputError::Refused(_) => Error::Usage(refused.to_string()),
+        }
+    }
+}
+
 impl Error {
     /// Returns the exit code for this error (see the module table).
     #[must_use]

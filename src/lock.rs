@@ -9,12 +9,31 @@
 //! lock, or work on file systems where `flock` is not shared between machines (some
 //! NFS setups); docs/batch.md says so.
 
-use crate::error::{Error, Result};
 use std::fs::File;
 use std::io;
 use std::os::unix::io::AsRawFd;
 use std::path::Path;
 use std::time::Duration;
+
+/// Why a lock could not be taken.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum LockError {
+    /// `flock` failed (not because another file holds the lock).
+    #[error("{path}: {source}")]
+    Io {
+        /// The locked file or folder.
+        path: String,
+        /// The cause.
+        source: io::Error,
+    },
+    /// SIGINT, SIGTERM or SIGHUP arrived while waiting (the signal number).
+    #[error("interrupted by {}", crate::interrupt::name(*.0))]
+    Interrupted(i32),
+}
+
+/// The lock module's result type.
+pub type Result<T, E = LockError> = std::result::Result<T, E>;
 
 /// How often a waiting [`Lock::wait`] tries again.
 const POLL: Duration = Duration::from_millis(50);
@@ -29,7 +48,7 @@ impl Lock {
     /// Returns the lock on `file`, or `None` if another open file holds it.
     ///
     /// # Errors
-    /// [`Error::Io`] naming `path` if `flock` fails otherwise.
+    /// [`LockError::Io`] naming `path` if `flock` fails otherwise.
     pub fn try_exclusive(file: File, path: &Path) -> Result<Option<Lock>> {
         Ok(try_flock(&file, path)?.then_some(Lock { file }))
     }
@@ -38,7 +57,7 @@ impl Lock {
     /// once if the lock is not free at once.
     ///
     /// # Errors
-    /// [`Error::Io`] if `flock` fails, [`Error::Interrupted`] if SIGINT or SIGTERM
+    /// [`LockError::Io`] if `flock` fails, [`LockError::Interrupted`] if SIGINT or SIGTERM
     /// arrives while waiting.
     pub fn wait(file: File, path: &Path, on_wait: impl FnOnce()) -> Result<Lock> {
         if try_flock(&file, path)? {
@@ -47,7 +66,7 @@ impl Lock {
         on_wait();
         loop {
             if let Some(signal) = crate::interrupt::pending() {
-                return Err(Error::Interrupted(signal));
+                return Err(LockError::Interrupted(signal));
             }
             std::thread::sleep(POLL);
             if try_flock(&file, path)? {
@@ -73,6 +92,6 @@ fn try_flock(file: &File, path: &Path) -> Result<bool> {
     let e = io::Error::last_os_error();
     match e.raw_os_error() {
         Some(libc::EWOULDBLOCK) => Ok(false),
-        _ => Err(Error::io(path.display().to_string(), e)),
+        _ => Err(LockError::Io { path: path.display().to_string(), source: e }),
     }
 }

@@ -18,11 +18,37 @@
 //! - `None` or `-` is stdout; a broken pipe there is the caller's to treat as success
 //!   (see [`crate::cli::finish`]).
 
-use crate::error::{Error, Result};
 use crate::interrupt::Guarded;
 use std::io::{self, BufWriter, Write};
 use std::os::unix::fs::{MetadataExt, PermissionsExt};
 use std::path::{Path, PathBuf};
+
+/// Why an output cannot be opened or written. The top layer maps `Io` to its I/O error
+/// (exit 2, a broken pipe on stdout to success) and `Refused` to a usage error (exit 2).
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum OutputError {
+    /// Creating, writing or renaming failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The output, or `<stdout>`.
+        path: String,
+        /// The cause.
+        source: io::Error,
+    },
+    /// An output that is one of the inputs, or two outputs that are one file.
+    #[error("{0}")]
+    Refused(String),
+}
+
+impl OutputError {
+    fn io(path: impl Into<String>, source: io::Error) -> OutputError {
+        OutputError::Io { path: path.into(), source }
+    }
+}
+
+/// The output module's result type.
+pub type Result<T, E = OutputError> = std::result::Result<T, E>;
 
 /// Where a result goes, opened and checked before the work that makes it.
 #[derive(Debug)]
@@ -81,8 +107,8 @@ impl Output {
     /// refused.
     ///
     /// # Errors
-    /// [`Error::Usage`] when the output is one of `inputs`, or two outputs are one file
-    /// ([`Output::open_all`]); [`Error::Io`] naming the path if its temporary file cannot
+    /// [`OutputError::Refused`] when the output is one of `inputs`, or two outputs are one file
+    /// ([`Output::open_all`]); [`OutputError::Io`] naming the path if its temporary file cannot
     /// be created (a missing folder, no permission).
     pub fn open(path: Option<&Path>, inputs: &[&Path]) -> Result<Output> {
         let Some(path) = path.filter(|p| p.as_os_str() != "-") else {
@@ -93,7 +119,7 @@ impl Output {
         if let Some(meta) = &existing {
             for input in inputs.iter().filter(|i| i.as_os_str() != "-") {
                 if std::fs::metadata(input).is_ok_and(|m| same_file(&m, meta)) {
-                    return Err(Error::Usage(format!(
+                    return Err(OutputError::Refused(format!(
                         "refusing to write {name}: it is the input {}",
                         input.display()
                     )));
@@ -112,7 +138,7 @@ impl Output {
                     // The kernel applies the umask to this mode, as for any new file.
                     .permissions(std::fs::Permissions::from_mode(0o666))
                     .tempfile_in(folder(&target))
-                    .map_err(|e| Error::io(name.clone(), e))?;
+                    .map_err(|e| OutputError::io(name.clone(), e))?;
                 let mode = existing.map(|m| m.permissions().mode() & 0o7777);
                 Ok(Output { kind: Kind::File { tmp, target, name, mode } })
             }
@@ -122,7 +148,7 @@ impl Output {
     /// Returns the outputs `paths` name, each opened as [`Output::open`] does.
     ///
     /// # Errors
-    /// As [`Output::open`], and [`Error::Usage`] when two of them are the same file.
+    /// As [`Output::open`], and [`OutputError::Refused`] when two of them are the same file.
     pub fn open_all(paths: &[(&str, &Path)], inputs: &[&Path]) -> Result<Vec<Output>> {
         for (i, (flag, p)) in paths.iter().enumerate() {
             for (other, q) in &paths[..i] {
@@ -132,7 +158,7 @@ impl Output {
                         .zip(std::fs::metadata(q).ok())
                         .is_some_and(|(a, b)| same_file(&a, &b) && a.is_file());
                 if same {
-                    return Err(Error::Usage(format!(
+                    return Err(OutputError::Refused(format!(
                         "{other} and {flag} name the same file {}",
                         p.display()
                     )));
@@ -160,7 +186,7 @@ impl Output {
     /// Writes the result through `write` and, for a file, renames it into place.
     ///
     /// # Errors
-    /// [`Error::Io`] naming the output; a file is then left as it was.
+    /// [`OutputError::Io`] naming the output; a file is then left as it was.
     pub fn write(self, write: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> Result<()> {
         self.stage(write)?.commit()
     }
@@ -170,33 +196,35 @@ impl Output {
     /// Stdout and devices are written now.
     ///
     /// # Errors
-    /// [`Error::Io`] naming the output.
+    /// [`OutputError::Io`] naming the output.
     pub fn stage(self, write: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> Result<Staged> {
         match self.kind {
             Kind::Stdout => {
                 let stdout = io::stdout();
                 let mut out = BufWriter::with_capacity(1 << 16, Guarded(stdout.lock()));
-                write(&mut out).and_then(|()| out.flush()).map_err(|e| Error::io("<stdout>", e))?;
+                write(&mut out).and_then(|()| out.flush()).map_err(|e| OutputError::io("<stdout>", e))?;
                 Ok(Staged(None))
             }
             Kind::Direct { path, name } => {
                 let file = std::fs::OpenOptions::new()
                     .write(true)
                     .open(&path)
-                    .map_err(|e| Error::io(name.clone(), e))?;
+                    .map_err(|e| OutputError::io(name.clone(), e))?;
                 let mut out = BufWriter::with_capacity(1 << 16, Guarded(file));
-                write(&mut out).and_then(|()| out.flush()).map_err(|e| Error::io(name, e))?;
+                write(&mut out).and_then(|()| out.flush()).map_err(|e| OutputError::io(name, e))?;
                 Ok(Staged(None))
             }
             Kind::File { mut tmp, target, name, mode } => {
                 {
                     let mut out = BufWriter::with_capacity(1 << 16, Guarded(tmp.as_file_mut()));
-                    write(&mut out).and_then(|()| out.flush()).map_err(|e| Error::io(name.clone(), e))?;
+                    write(&mut out)
+                        .and_then(|()| out.flush())
+                        .map_err(|e| OutputError::io(name.clone(), e))?;
                 }
                 if let Some(mode) = mode {
                     tmp.as_file()
                         .set_permissions(std::fs::Permissions::from_mode(mode))
-                        .map_err(|e| Error::io(name.clone(), e))?;
+                        .map_err(|e| OutputError::io(name.clone(), e))?;
                 }
                 Ok(Staged(Some((tmp, target, name))))
             }
@@ -213,11 +241,11 @@ impl Staged {
     /// Renames the file into place (nothing to do for stdout or a device).
     ///
     /// # Errors
-    /// [`Error::Io`] naming the output if the rename fails (the temporary file is
+    /// [`OutputError::Io`] naming the output if the rename fails (the temporary file is
     /// removed).
     pub fn commit(self) -> Result<()> {
         if let Some((tmp, target, name)) = self.0 {
-            tmp.persist(&target).map_err(|e| Error::io(name, e.error))?;
+            tmp.persist(&target).map_err(|e| OutputError::io(name, e.error))?;
         }
         Ok(())
     }
@@ -238,7 +266,7 @@ pub fn write_output(path: Option<&Path>, write: impl FnOnce(&mut dyn Write) -> i
 /// the files are renamed into place only when all of them are written.
 ///
 /// # Errors
-/// [`Error::Io`] naming the first output that fails; no file is left then.
+/// [`OutputError::Io`] naming the first output that fails; no file is left then.
 pub fn write_all(outputs: Vec<(Output, &[u8])>) -> Result<()> {
     let (files, others): (Vec<_>, Vec<_>) = outputs.into_iter().partition(|(o, _)| o.is_file());
     for (output, bytes) in others {

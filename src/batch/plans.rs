@@ -77,7 +77,7 @@ impl Plans {
                 plan::write(&plan, &instance, format)?
             }
         };
-        crate::output::write_output(Some(&self.path(task)), |out| out.write_all(text.as_bytes()))
+        Ok(crate::output::write_output(Some(&self.path(task)), |out| out.write_all(text.as_bytes()))?)
     }
 }
 
