@@ -4,7 +4,6 @@
 //! Computed once per instance and reused by every iteration of the search: the MDDs of
 //! all Delta values are cut from these tables.
 
-use crate::error::{Error, Result};
 use crate::graph::{Graph, Vertex};
 use crate::instance::Instance;
 
@@ -41,12 +40,24 @@ pub struct Distances {
     xi0: Vec<u32>,
 }
 
+/// An agent whose goal cannot be reached from its start: the instance has no plan.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("agent {agent}'s goal {goal} cannot be reached from its start {start}")]
+pub struct Unreachable {
+    /// The agent.
+    pub agent: usize,
+    /// Its goal, as the instance names vertices (a cell `(x,y)` or a vertex id).
+    pub goal: String,
+    /// Its start, named the same way.
+    pub start: String,
+}
+
 impl Distances {
     /// Returns the distance tables of every agent of `instance`.
     ///
     /// # Errors
-    /// [`Error::Unsolvable`] when some agent's goal cannot be reached from its start.
-    pub fn new(instance: &Instance) -> Result<Distances> {
+    /// [`Unreachable`] for the first agent whose goal cannot be reached from its start.
+    pub fn new(instance: &Instance) -> Result<Distances, Unreachable> {
         let mut from_start = Vec::with_capacity(instance.agents.len());
         let mut to_goal = Vec::with_capacity(instance.agents.len());
         let mut xi0 = Vec::with_capacity(instance.agents.len());
@@ -54,11 +65,11 @@ impl Distances {
             let ds = bfs(&instance.graph, a.start);
             let d = ds[a.goal as usize];
             if d == UNREACHABLE {
-                return Err(Error::Unsolvable(format!(
-                    "agent {i}'s goal {} cannot be reached from its start {}",
-                    instance.vertex_name(a.goal),
-                    instance.vertex_name(a.start)
-                )));
+                return Err(Unreachable {
+                    agent: i,
+                    goal: instance.vertex_name(a.goal),
+                    start: instance.vertex_name(a.start),
+                });
             }
             from_start.push(ds);
             to_goal.push(bfs(&instance.graph, a.goal));

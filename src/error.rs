@@ -91,6 +91,21 @@ pub enum Error {
     Batch(#[from] crate::batch::BatchError),
 }
 
+impl From<crate::encode::EncodeError> for Error {
+    fn from(e: crate::encode::EncodeError) -> Error {
+        match e {
+            too_large @ crate::encode::EncodeError::TooLarge { .. } => Error::Limit(too_large.to_string()),
+            other => Error::Usage(other.to_string()),
+        }
+    }
+}
+
+impl From<crate::distances::Unreachable> for Error {
+    fn from(e: crate::distances::Unreachable) -> Error {
+        Error::Unsolvable(e.to_string())
+    }
+}
+
 impl From<crate::lock::LockError> for Error {
     fn from(e: crate::lock::LockError) -> Error {
         match e {

@@ -22,12 +22,44 @@ use crate::amo::Amo;
 use crate::cardinality::Cardinality;
 use crate::cnf::Cnf;
 use crate::distances::Distances;
-use crate::error::{Error, Result};
 use crate::graph::{Graph, Vertex};
 use crate::instance::Instance;
 use crate::mdd::Mdd;
 use crate::model::Model;
 use shared::Shared;
+
+/// Why a formula is not built.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum EncodeError {
+    /// The horizon mu is below some agent's distance: no plan fits.
+    #[error("makespan {mu} is below agent {agent}'s distance {distance} (mu0 = {mu0}): no plan fits")]
+    HorizonTooShort {
+        /// The horizon.
+        mu: u32,
+        /// The first agent that cannot reach its goal by then.
+        agent: usize,
+        /// Its shortest path's length.
+        distance: u32,
+        /// The longest shortest path of all agents.
+        mu0: u32,
+    },
+    /// The formula could have more clauses than the limit ([`clause_estimate`]).
+    #[error("the formula for Delta = {delta} would have about {estimate} clauses ({nodes} MDD nodes), above --max-clauses {max}")]
+    TooLarge {
+        /// The iteration's Delta.
+        delta: u32,
+        /// The estimated clauses.
+        estimate: u64,
+        /// The MDD nodes the estimate counts.
+        nodes: u64,
+        /// The limit.
+        max: u64,
+    },
+}
+
+/// The encoder's result type.
+pub type Result<T, E = EncodeError> = std::result::Result<T, E>;
 
 /// Everything that determines the formula besides the instance.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -184,7 +216,7 @@ impl Nodes<'_> {
 /// Returns each agent's MDD for `params`.
 ///
 /// # Errors
-/// [`Error::Usage`] when mu is below some agent's distance (no plan fits the horizon).
+/// [`EncodeError::HorizonTooShort`] when mu is below some agent's distance.
 pub fn build_mdds(instance: &Instance, dist: &Distances, params: &Params) -> Result<Vec<Mdd>> {
     let mut mdds = Vec::with_capacity(instance.agents.len());
     for (a, agent) in instance.agents.iter().enumerate() {
@@ -195,12 +227,12 @@ pub fn build_mdds(instance: &Instance, dist: &Distances, params: &Params) -> Res
         };
         let mdd = Mdd::build(dist.from_start(a), dist.to_goal(a), agent.goal, window, params.mu);
         if mdd.is_empty() {
-            return Err(Error::Usage(format!(
-                "makespan {} is below agent {a}'s distance {} (mu0 = {}): no plan fits",
-                params.mu,
-                dist.xi0_of(a),
-                dist.mu0()
-            )));
+            return Err(EncodeError::HorizonTooShort {
+                mu: params.mu,
+                agent: a,
+                distance: dist.xi0_of(a),
+                mu0: dist.mu0(),
+            });
         }
         mdds.push(mdd);
     }
@@ -286,10 +318,7 @@ fn check_size_before(instance: &Instance, dist: &Distances, params: &Params, max
     }
     let estimate = estimate(nodes, instance.agents.len() as u64, params);
     if nodes > PRE_CHECK_NODES && estimate / 2 > max {
-        return Err(Error::Limit(format!(
-            "the formula for Delta = {} would have about {estimate} clauses ({nodes} MDD nodes), above --max-clauses {max}",
-            params.delta
-        )));
+        return Err(EncodeError::TooLarge { delta: params.delta, estimate, nodes, max });
     }
     Ok(())
 }
@@ -297,15 +326,12 @@ fn check_size_before(instance: &Instance, dist: &Distances, params: &Params, max
 /// Returns an error when [`clause_estimate`] exceeds `max`.
 ///
 /// # Errors
-/// [`Error::Limit`] with the estimate.
+/// [`EncodeError::TooLarge`] with the estimate.
 pub fn check_size(mdds: &[Mdd], params: &Params, max: u64) -> Result<()> {
     let estimate = clause_estimate(mdds, params);
     if estimate > max {
-        let nodes: usize = mdds.iter().map(Mdd::num_nodes).sum();
-        return Err(Error::Limit(format!(
-            "the formula for Delta = {} would have about {estimate} clauses ({nodes} MDD nodes), above --max-clauses {max}",
-            params.delta
-        )));
+        let nodes: u64 = mdds.iter().map(|m| m.num_nodes() as u64).sum();
+        return Err(EncodeError::TooLarge { delta: params.delta, estimate, nodes, max });
     }
     Ok(())
 }
