@@ -91,6 +91,39 @@ pub enum Error {
     Batch(#[from] crate::batch::BatchError),
 }
 
+impl From<crate::encode::EncodeError> for Error {
+    fn from(e: crate::encode::EncodeError) -> Error {
+        match e {
+            too_large @ crate::encode::EncodeError::TooLarge { .. } => Error::Limit(too_large.to_string()),
+            other => Error::Usage(other.to_string()),
+        }
+    }
+}
+
+impl From<crate::distances::Unreachable> for Error {
+    fn from(e: crate::distances::Unreachable) -> Error {
+        Error::Unsolvable(e.to_string())
+    }
+}
+
+impl From<crate::lock::LockError> for Error {
+    fn from(e: crate::lock::LockError) -> Error {
+        match e {
+            crate::lock::LockError::Io { path, source } => Error::Io { path, source },
+            crate::lock::LockError::Interrupted(signal) => Error::Interrupted(signal),
+        }
+    }
+}
+
+impl From<crate::output::OutputError> for Error {
+    fn from(e: crate::output::OutputError) -> Error {
+        match e {
+            crate::output::OutputError::Io { path, source } => Error::Io { path, source },
+            refused @ crate::output::OutputError::Refused(_) => Error::Usage(refused.to_string()),
+        }
+    }
+}
+
 impl Error {
     /// Returns the exit code for this error (see the module table).
     #[must_use]
