@@ -177,7 +177,7 @@ pub fn encode(
     let inner = &instance.inner;
     py.detach(|| {
         guard(|| {
-            let dist = Distances::new(inner).map_err(py_err)?;
+            let dist = Distances::new(inner).map_err(|e| py_err(e.into()))?;
             let mu = dist
                 .mu0()
                 .checked_add(delta)
@@ -193,7 +193,7 @@ pub fn encode(
                 cardinality: mapf_sat::cardinality::Cardinality::default(),
             };
             let enc = encoder::encode_at_most(inner, &dist, &params, encoder::DEFAULT_MAX_CLAUSES)
-                .map_err(py_err)?;
+                .map_err(|e| py_err(e.into()))?;
             let comments = header::comments("mapf_sat.encode", &argv, inner, &dist, &enc);
             let mut out = Vec::new();
             enc.cnf.write_dimacs(&comments, &mut out).map_err(|e| crate::os_err("<dimacs>", &e))?;

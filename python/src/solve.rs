@@ -105,7 +105,8 @@ impl SolveResult {
         let text = self.text(format)?;
         py.detach(|| {
             guard(|| {
-                mapf_sat::cli::write_output(Some(&path), |out| out.write_all(text.as_bytes())).map_err(py_err)
+                mapf_sat::output::write_output(Some(&path), |out| out.write_all(text.as_bytes()))
+                    .map_err(|e| py_err(e.into()))
             })
         })
     }
