@@ -371,6 +371,8 @@ impl<'a> Independence<'a> {
         // Each agent's shortest path, around the paths planned before it if it can be
         // (fewer collisions to resolve later; any shortest path otherwise).
         for g in 0..n {
+            // With many agents this loop alone takes seconds: the incumbent may end it.
+            ctx.may_start(0)?;
             self.groups[g].1.solve(ctx, &|_| 0)?;
             let serial = self.groups[g].0;
             self.reserved.add(serial, self.groups[g].1.plan.as_deref().unwrap_or_default());
@@ -379,6 +381,7 @@ impl<'a> Independence<'a> {
             }
         }
         loop {
+            ctx.may_start(0)?;
             ctx.publish(self.bound(ctx));
             let Some((i, j)) = self.first_collision(ctx) else { return Ok(()) };
             let (si, sj) = (self.groups[i].0, self.groups[j].0);
