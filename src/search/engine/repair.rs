@@ -41,6 +41,11 @@ const SAT_CALL: Duration = Duration::from_millis(250);
 /// Nodes one A* replan may expand before it gives up (long waits on a large map would
 /// otherwise fill the time-expanded graph).
 const ASTAR_NODES: usize = 200_000;
+/// The same for the replan of every agent ([`Lns::restart`]), where one agent's
+/// failure costs the whole replan.
+const RESTART_NODES: usize = 400_000;
+/// How many orders the replan of every agent tries.
+const RESTARTS: usize = 3;
 /// How fast the neighbourhood rules' weights follow their recent gains.
 const REACTION: f64 = 0.1;
 
@@ -86,8 +91,8 @@ pub fn improve(
     };
     let mut lns = Lns::new(&ctx, best.paths, seed);
     // Prioritized planning of every agent at once often beats the constructive plan
-    // by far where the map is not crowded (MAPF-LNS2 starts from it): one try.
-    if keep_going() && lns.restart() {
+    // by far where the map is not crowded (MAPF-LNS2 starts from it).
+    if keep_going() && lns.restart(keep_going) {
         incumbent.offer(&lns.paths);
     }
     while keep_going() {
@@ -164,7 +169,9 @@ impl<'c, 'a> Lns<'c, 'a> {
 
     /// Replans every agent by A*, in order of distance, longest first; returns whether
     /// the plan became cheaper.
-    fn restart(&mut self) -> bool {
+    /// An agent that finds no path moves to the front of the order for the next try
+    /// (up to [`RESTARTS`] tries, while `keep_going` says so).
+    fn restart(&mut self, keep_going: &dyn Fn() -> bool) -> bool {
         let dist = self.ctx.dist;
         let mut agents: Vec<usize> = (0..self.paths.len()).collect();
         agents.sort_by_key(|&a| Reverse(dist.xi0_of(a)));
@@ -172,7 +179,18 @@ impl<'c, 'a> Lns<'c, 'a> {
         for &a in &agents {
             self.reserved.remove(a, std::slice::from_ref(&self.paths[a]));
         }
-        match self.by_astar_in_order(&agents, old) {
+        let mut found = Err(0);
+        for _ in 0..RESTARTS {
+            found = self.by_astar_in_order(&agents, old, RESTART_NODES);
+            match found {
+                Err(i) if i < agents.len() && keep_going() => {
+                    let a = agents.remove(i);
+                    agents.insert(0, a);
+                }
+                _ => break,
+            }
+        }
+        match found.ok() {
             Some(new) => {
                 for (&a, path) in agents.iter().zip(new) {
                     self.reserved.add(a, std::slice::from_ref(&path));
@@ -326,30 +344,36 @@ impl<'c, 'a> Lns<'c, 'a> {
     fn by_astar(&mut self, agents: &[usize], old: u64) -> Option<Vec<Vec<Vertex>>> {
         let mut shuffled = agents.to_vec();
         self.rng.shuffle(&mut shuffled);
-        let new = self.by_astar_in_order(&shuffled, old)?;
+        let new = self.by_astar_in_order(&shuffled, old, ASTAR_NODES).ok()?;
         let mut by_agent: Vec<(usize, Vec<Vertex>)> = shuffled.into_iter().zip(new).collect();
         by_agent.sort_by_key(|(a, _)| agents.iter().position(|b| b == a));
         Some(by_agent.into_iter().map(|(_, p)| p).collect())
     }
 
-    /// [`Lns::by_astar`] in the order of `agents`; the paths in that order.
-    fn by_astar_in_order(&mut self, agents: &[usize], old: u64) -> Option<Vec<Vec<Vertex>>> {
+    /// [`Lns::by_astar`] in the order of `agents`, each A* within `nodes`; the paths in
+    /// that order, or the index of the agent that found none.
+    fn by_astar_in_order(
+        &mut self,
+        agents: &[usize],
+        old: u64,
+        nodes: usize,
+    ) -> std::result::Result<Vec<Vec<Vertex>>, usize> {
         let order: Vec<usize> = (0..agents.len()).collect();
         let dist = self.ctx.dist;
-        let mut left = old.checked_sub(1)?;
+        let mut left = old.checked_sub(1).ok_or(usize::MAX)?;
         let mut floor: u64 = agents.iter().map(|&a| u64::from(dist.xi0_of(a))).sum();
         let mut new: Vec<Option<Vec<Vertex>>> = vec![None; agents.len()];
         for &i in &order {
             let a = agents[i];
             floor -= u64::from(dist.xi0_of(a));
-            let found = left.checked_sub(floor).and_then(|cap| self.astar(a, cap));
+            let found = left.checked_sub(floor).and_then(|cap| self.astar(a, cap, nodes));
             let Some(path) = found else {
                 for (j, path) in new.iter().enumerate() {
                     if let Some(path) = path {
                         self.reserved.remove(agents[j], std::slice::from_ref(path));
                     }
                 }
-                return None;
+                return Err(i);
             };
             left -= path_cost(&path);
             self.reserved.add(a, std::slice::from_ref(&path));
@@ -361,14 +385,14 @@ impl<'c, 'a> Lns<'c, 'a> {
                 self.reserved.remove(agents[j], std::slice::from_ref(path));
             }
         }
-        new.into_iter().collect()
+        new.into_iter().collect::<Option<_>>().ok_or(usize::MAX)
     }
 
     /// Returns agent `a`'s cheapest path of cost at most `cap` around every reserved
     /// path, by A* over (vertex, time); the rules are the formula's and
     /// [`super::single`]'s: no shared vertex, no swap, no following in the pebble model,
     /// and done at the goal only once nobody comes there later.
-    fn astar(&self, a: usize, cap: u64) -> Option<Vec<Vertex>> {
+    fn astar(&self, a: usize, cap: u64, nodes: usize) -> Option<Vec<Vertex>> {
         let (instance, dist) = (self.ctx.instance, self.ctx.dist);
         let agent = instance.agents[a];
         let dg = dist.to_goal(a);
@@ -389,7 +413,7 @@ impl<'c, 'a> Lns<'c, 'a> {
         parent.insert(key(0, agent.start), agent.start);
         open.push(Reverse((dg[agent.start as usize], Reverse(0u32), agent.start)));
         while let Some(Reverse((_, Reverse(t), v))) = open.pop() {
-            if parent.len() > ASTAR_NODES {
+            if parent.len() > nodes {
                 return None;
             }
             if v == agent.goal && t >= done_from {
