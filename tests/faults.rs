@@ -216,13 +216,14 @@ fn sigterm_stops_the_solver_and_exits_143() {
 fn sigint_stops_the_embedded_solver() {
     // Searches the embedded solver needs many seconds for, in both engines (the default
     // one without the techniques that make this instance easy); SIGINT must end each at once.
+    // (No planner: its incumbent proves this optimum within a second, issue 17.)
     let engines: [&[&str]; 2] = [
-        &["--engine", "classic"],
-        &["--no-independence", "--no-lazy-widening", "--no-lower-bound", "--no-lazy-conflicts"],
+        &["--engine", "classic", "--no-planner"],
+        &["--no-independence", "--no-lazy-widening", "--no-lower-bound", "--no-lazy-conflicts", "--no-planner"],
     ];
     for engine in engines {
         let child = bin("mapf-drive")
-            .args(["--scen", "fixtures/random-32-32-10-random-1.scen", "--agents", "60"])
+            .args(["--scen", "fixtures/random-32-32-10-random-1.scen", "--agents", "100"])
             .args(engine)
             .stdin(Stdio::null())
             .stdout(Stdio::piped())
