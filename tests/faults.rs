@@ -219,7 +219,13 @@ fn sigint_stops_the_embedded_solver() {
     // (No planner: its incumbent proves this optimum within a second, issue 17.)
     let engines: [&[&str]; 2] = [
         &["--engine", "classic", "--no-planner"],
-        &["--no-independence", "--no-lazy-widening", "--no-lower-bound", "--no-lazy-conflicts", "--no-planner"],
+        &[
+            "--no-independence",
+            "--no-lazy-widening",
+            "--no-lower-bound",
+            "--no-lazy-conflicts",
+            "--no-planner",
+        ],
     ];
     for engine in engines {
         let child = bin("mapf-drive")

@@ -143,12 +143,15 @@ fn anytime_improves_until_the_timeout_and_writes_the_best_plan() {
     if code == 4 {
         limit_with_plan(&plan, HARD);
     }
-    // The progress lines show the incumbent and the bound as they improve.
-    let first = stderr.lines().find(|l| l.starts_with("incumbent ")).expect("an incumbent line");
+    // The progress lines show the incumbent and the bound as they improve, and the plan
+    // written is no worse than the first incumbent.
+    let first = stderr
+        .lines()
+        .find(|l| l.starts_with("incumbent ") && !l.starts_with("incumbent -"))
+        .expect("an incumbent line");
     assert!(first.contains("lower bound") && first.contains("gap"), "{first}");
-    // The unbounded first plan, improved for two seconds, is no worse than the first plan.
-    let (_, first_plan, _) = drive(&["--scen", SCEN, "--agents", HARD, "--unbounded", "-q"]);
-    assert!(num(&plan, "sum_of_costs") <= num(&first_plan, "sum_of_costs"), "{plan}");
+    let first_cost: u64 = first.split_whitespace().nth(1).and_then(|c| c.parse().ok()).expect(first);
+    assert!(num(&plan, "sum_of_costs") <= first_cost, "{plan}");
 }
 
 #[test]
