@@ -103,6 +103,25 @@ fn r2_merge_refuses_an_output_a_running_batch_holds() {
 }
 
 #[test]
+fn r20_a_timeout_is_named_as_the_timeout_not_the_calls_cap() {
+    // Both engines, no planner (its incumbent could end the run first).
+    for engine in ["default", "classic"] {
+        let args = [
+            "--scen",
+            "fixtures/random-32-32-10-random-1.scen",
+            "-k",
+            "150",
+            "--timeout",
+            "1",
+            "--no-planner",
+        ];
+        let o = output(bin("mapf-drive").args(args).args(["--engine", engine]).stdout(Stdio::null()));
+        assert_eq!(o.status.code(), Some(4), "{}", stderr(&o));
+        assert!(stderr(&o).contains("time limit reached (--timeout 1 s)"), "{engine}: {}", stderr(&o));
+    }
+}
+
+#[test]
 fn r3_a_closed_or_full_stderr_still_writes_the_result() {
     let dir = tempfile::tempdir().unwrap();
     let full = || std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap();

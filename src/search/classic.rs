@@ -360,7 +360,8 @@ impl Search<'_> {
         let encode_seconds = t0.elapsed().as_secs_f64();
         let remaining = config.timeout.map(|t| t.saturating_sub(self.started.elapsed()));
         if remaining.is_some_and(|r| r.is_zero()) {
-            return Err(Error::Limit(format!("time limit reached before Delta = {delta}")));
+            let reason = super::timeout_reached(config.timeout.unwrap_or_default());
+            return Err(Error::Limit(format!("{reason} before Delta = {delta}")));
         }
         let timeout = match (remaining, config.solver_timeout) {
             (Some(a), Some(b)) => Some(a.min(b)),
@@ -373,7 +374,10 @@ impl Search<'_> {
         let t1 = Instant::now();
         let answer = solver.solve(&enc.cnf, &comments, &Limits { timeout, cancel: cancel.clone() });
         let solve_seconds = t1.elapsed().as_secs_f64();
-        let answer = answer.map_err(|e| limit_or_failure(e, Some(delta)))?;
+        let answer = answer.map_err(|e| match super::timed_out(config, self.started, &e) {
+            Some(Error::Limit(reason)) => Error::Limit(format!("at Delta = {delta}: {reason}")),
+            _ => limit_or_failure(e, Some(delta)),
+        })?;
         let iteration = Iteration {
             delta: u64::from(delta),
             mu: u64::from(mu),

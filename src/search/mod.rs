@@ -316,6 +316,21 @@ pub struct Partial {
     pub signal: Option<i32>,
 }
 
+/// Returns the limit a solver call's time limit `e` stands for when it was what was left
+/// of `--timeout` (the run's clock started at `started`): the message names `--timeout`,
+/// not the call's own cap.
+fn timed_out(config: &Config, started: std::time::Instant, e: &SolverError) -> Option<Error> {
+    let t = config.timeout?;
+    // The call's cap ends a moment before the run's clock says so.
+    let reached = started.elapsed() + Duration::from_millis(50) >= t;
+    (e.is_limit() && reached).then(|| Error::Limit(timeout_reached(t)))
+}
+
+/// Returns the reason of a run stopped by `--timeout` `t`.
+fn timeout_reached(t: Duration) -> String {
+    format!("time limit reached (--timeout {} s)", t.as_secs_f64())
+}
+
 /// Returns a solver error as a limit (with the Delta it happened at, if one) or a failure.
 fn limit_or_failure(e: SolverError, delta: Option<u32>) -> Error {
     match (e.is_limit(), delta) {

@@ -149,22 +149,37 @@ impl std::fmt::Display for Stats {
 }
 
 impl<'a> Context<'a> {
-    /// Returns a context with another configuration that reports nothing, on this one's
-    /// clock and cancel flag.
-    fn sub<'b>(&'b self, config: &'b Config) -> Context<'b> {
+    /// Returns a context that starts now, reports nothing and tells no incumbent; its
+    /// solver calls end when `cancel` is raised.
+    fn quiet(
+        instance: &'a Instance,
+        dist: &'a Distances,
+        excess: &'a formula::Excess,
+        config: &'a Config,
+        cancel: Cancel,
+    ) -> Context<'a> {
         Context {
-            instance: self.instance,
-            dist: self.dist,
-            excess: self.excess,
+            instance,
+            dist,
+            excess,
             config,
-            started: self.started,
-            cancel: self.cancel.clone(),
+            started: Instant::now(),
+            cancel,
             progress: None,
             iterations: RefCell::default(),
             stats: RefCell::default(),
             pairs: RefCell::default(),
             incumbent: None,
             rest: Cell::new(0),
+        }
+    }
+
+    /// Returns a context with another configuration that reports nothing, on this one's
+    /// clock and cancel flag.
+    fn sub<'b>(&'b self, config: &'b Config) -> Context<'b> {
+        Context {
+            started: self.started,
+            ..Context::quiet(self.instance, self.dist, self.excess, config, self.cancel.clone())
         }
     }
 
@@ -232,7 +247,7 @@ impl<'a> Context<'a> {
     fn limits(&self) -> Result<Limits> {
         let remaining = self.config.timeout.map(|t| t.saturating_sub(self.started.elapsed()));
         if remaining.is_some_and(|r| r.is_zero()) {
-            return Err(Error::Limit("time limit reached".into()));
+            return Err(Error::Limit(super::timeout_reached(self.config.timeout.unwrap_or_default())));
         }
         let timeout = match (remaining, self.config.solver_timeout) {
             (Some(a), Some(b)) => Some(a.min(b)),
@@ -245,7 +260,7 @@ impl<'a> Context<'a> {
         if self.cancel.is_raised() {
             return Error::Limit("the incumbent made the rest of the search moot".into());
         }
-        limit_or_failure(e, None)
+        super::timed_out(self.config, self.started, &e).unwrap_or_else(|| limit_or_failure(e, None))
     }
 
     fn finished(&self, iteration: Iteration) {
@@ -279,19 +294,11 @@ pub(super) fn run(
     progress: &mut dyn FnMut(Event<'_>),
 ) -> Result<Outcome> {
     let excess = formula::Excess::new(instance.agents.len());
+    let cancel = incumbent.map(Incumbent::cancel).unwrap_or_default();
     let ctx = Context {
-        instance,
-        dist,
-        excess: &excess,
-        config,
-        started: Instant::now(),
-        cancel: incumbent.map(Incumbent::cancel).unwrap_or_default(),
         progress: Some(RefCell::new(progress)),
-        iterations: RefCell::new(Vec::new()),
-        stats: RefCell::new(Stats::default()),
-        pairs: RefCell::default(),
         incumbent,
-        rest: Cell::new(0),
+        ..Context::quiet(instance, dist, &excess, config, cancel)
     };
     let mut search = Independence {
         groups: Vec::new(),

@@ -24,10 +24,9 @@ use crate::plan::path_cost;
 use crate::search::incumbent::Incumbent;
 use crate::search::Config;
 use crate::solver::{Cancel, SolverError};
-use std::cell::{Cell, RefCell};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 /// Agents in a neighbourhood replanned by A*.
 const PP_SIZE: usize = 8;
@@ -75,20 +74,7 @@ pub fn improve(
         ..config.clone()
     };
     let excess = formula::Excess::new(instance.agents.len());
-    let ctx = Context {
-        instance,
-        dist,
-        excess: &excess,
-        config: &sub,
-        started: Instant::now(),
-        cancel: halt.clone(),
-        progress: None,
-        iterations: RefCell::default(),
-        stats: RefCell::default(),
-        pairs: RefCell::default(),
-        incumbent: None,
-        rest: Cell::new(0),
-    };
+    let ctx = Context::quiet(instance, dist, &excess, &sub, halt.clone());
     let mut lns = Lns::new(&ctx, best.paths, seed);
     // Prioritized planning of every agent at once often beats the constructive plan
     // by far where the map is not crowded (MAPF-LNS2 starts from it).
