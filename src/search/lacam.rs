@@ -6,8 +6,9 @@
 //! written here:
 //!
 //! - The high level is a depth-first search over configurations (one vertex per agent).
-//!   Each explored configuration is stored once, flat, with its parent, its agents'
-//!   priorities and the order those give; a hash of the configuration finds it again.
+//!   Each explored configuration is stored once, flat, with its parent and its agents'
+//!   priorities (the order they give is recomputed for the node being expanded); a hash
+//!   of the configuration finds it again.
 //! - Each configuration owns a lazy breadth-first tree of low-level constraints: a node at
 //!   depth d fixes the next vertex of the d agents first in that configuration's order.
 //!   Every expansion pops one constraint node, lets PIBT complete the successor
@@ -24,8 +25,9 @@
 //!   PIBT there never pushes (inheritance relies on following); the constraint trees keep
 //!   the search complete. Every generated transition is checked against the model.
 //!
-//! Memory is linear in explored configurations: 12 bytes per agent per configuration
-//! plus the popped part of its constraint tree (12 bytes per constraint node).
+//! Memory is linear in explored configurations: 8 bytes per agent per configuration
+//! (its vertices and priorities) plus the popped part of its constraint tree (12 bytes
+//! per constraint node).
 
 use crate::distances::Distances;
 use crate::graph::{Graph, Vertex};
@@ -88,12 +90,13 @@ pub fn solve(
             return Found::Unsolvable;
         };
         let h = h as usize;
+        nodes.focus(h);
         let Some(leaf) = nodes.next_constraint(h, &instance.graph, &mut rng) else {
             stack.pop();
             continue;
         };
         nodes.constraints_of(h, leaf, &mut constraints);
-        if !pibt.generate(nodes.config(h), nodes.order(h), &constraints, &mut successor) {
+        if !pibt.generate(nodes.config(h), &nodes.order, &constraints, &mut successor) {
             continue;
         }
         if let Some(k) = nodes.find(&successor) {
@@ -149,7 +152,11 @@ struct Nodes {
     n: usize,
     configs: Vec<Vertex>,
     priorities: Vec<f32>,
-    orders: Vec<u32>,
+    /// The agent order of node `order_of` (priorities, highest first). It is recomputed
+    /// when the search moves to another node rather than stored per node: that saves a
+    /// third of the memory, and the depth-first search mostly stays on one node.
+    order: Vec<u32>,
+    order_of: u32,
     parents: Vec<u32>,
     /// The next node whose configuration has the same hash (a chain ending in NONE).
     same_hash: Vec<u32>,
@@ -163,7 +170,8 @@ impl Nodes {
             n,
             configs: Vec::new(),
             priorities: Vec::new(),
-            orders: Vec::new(),
+            order: (0..n as u32).collect(),
+            order_of: NONE,
             parents: Vec::new(),
             same_hash: Vec::new(),
             trees: Vec::new(),
@@ -175,8 +183,18 @@ impl Nodes {
         &self.configs[k * self.n..(k + 1) * self.n]
     }
 
-    fn order(&self, k: usize) -> &[u32] {
-        &self.orders[k * self.n..(k + 1) * self.n]
+    /// Makes `order` node `k`'s agent order.
+    fn focus(&mut self, k: usize) {
+        if self.order_of == k as u32 {
+            return;
+        }
+        let prio = &self.priorities[k * self.n..(k + 1) * self.n];
+        // A stable sort from the identity, so equal priorities keep index order and the order
+        // of a node is the same each time it is computed.
+        self.order.clear();
+        self.order.extend(0..self.n as u32);
+        self.order.sort_by(|&i, &j| prio[j as usize].total_cmp(&prio[i as usize]));
+        self.order_of = k as u32;
     }
 
     fn hash(config: &[Vertex]) -> u64 {
@@ -221,10 +239,6 @@ impl Nodes {
             };
             self.priorities.push(p);
         }
-        let prio = &self.priorities[k * n..];
-        let start = self.orders.len();
-        self.orders.extend(0..n as u32);
-        self.orders[start..].sort_by(|&i, &j| prio[j as usize].total_cmp(&prio[i as usize]));
         self.parents.push(parent.map_or(NONE, |p| p as u32));
         let id = k as u32;
         let previous = self.by_hash.insert(Self::hash(config), id);
@@ -234,7 +248,7 @@ impl Nodes {
     }
 
     /// Pops the next node of `k`'s constraint tree (expanding it one level lazily), or
-    /// `None` when the tree is exhausted.
+    /// `None` when the tree is exhausted. `k` must be the focused node.
     fn next_constraint(&mut self, k: usize, graph: &Graph, rng: &mut Rng) -> Option<usize> {
         let n = self.n;
         let tree = &mut self.trees[k];
@@ -251,7 +265,7 @@ impl Nodes {
         tree.head += 1;
         let depth = node.depth as usize;
         if depth < n {
-            let agent = self.orders[k * n + depth] as usize;
+            let agent = self.order[depth] as usize;
             let here = self.configs[k * n + agent];
             let first = tree.nodes.len();
             for &u in graph.neighbors(here).iter().chain(std::iter::once(&here)) {
@@ -267,11 +281,12 @@ impl Nodes {
         Some(index)
     }
 
-    /// Writes the (agent, vertex) pairs fixed by node `leaf` of `k`'s tree into `out`.
+    /// Writes the (agent, vertex) pairs fixed by node `leaf` of `k`'s tree into `out`;
+    /// `k` must be the focused node.
     fn constraints_of(&self, k: usize, leaf: usize, out: &mut Vec<(u32, Vertex)>) {
         out.clear();
         let tree = &self.trees[k];
-        let order = self.order(k);
+        let order = &self.order;
         let mut i = leaf;
         while let Some(c) = tree.nodes.get(i) {
             if c.depth == 0 {
