@@ -1,7 +1,7 @@
 //! Diagnostics on stderr that never fail the run.
 //!
 //! `eprintln!` panics when stderr is closed or full (`2>&1 | head -1`, `2>/dev/full`),
-//! which would lose the result the diagnostic was about. [`diag!`](crate::diag) and
+//! which would lose the result the diagnostic was about. [`diag!`](macro@crate::diag) and
 //! [`diag_inline!`](crate::diag_inline) write the same text and drop any error (EPIPE,
 //! ENOSPC, EIO): a message nobody can read is no reason to stop, and the result file is
 //! still written.
@@ -13,7 +13,7 @@ pub fn write(args: std::fmt::Arguments<'_>) {
     let _ = std::io::stderr().lock().write_fmt(args);
 }
 
-/// As `eprintln!`, but a stderr that cannot be written is ignored ([`crate::diag`]).
+/// As `eprintln!`, but a stderr that cannot be written is ignored ([`crate::diag`](mod@crate::diag)).
 #[macro_export]
 macro_rules! diag {
     ($($arg:tt)*) => {
@@ -21,7 +21,7 @@ macro_rules! diag {
     };
 }
 
-/// As `eprint!`, but a stderr that cannot be written is ignored ([`crate::diag`]).
+/// As `eprint!`, but a stderr that cannot be written is ignored ([`crate::diag`](mod@crate::diag)).
 #[macro_export]
 macro_rules! diag_inline {
     ($($arg:tt)*) => {

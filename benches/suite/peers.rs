@@ -13,7 +13,6 @@
 //!   `comp_time` (milliseconds). Its `-t` takes whole seconds: the limit is rounded up.
 
 use crate::matrix::{Algo, Config};
-use crate::run::Env;
 use mapf_sat::batch::{self, Status};
 use std::collections::BTreeMap;
 use std::os::unix::process::CommandExt;
@@ -84,9 +83,10 @@ fn stats_row(text: &str) -> BTreeMap<String, String> {
 }
 
 /// Runs peer `config.peer` at `program` on the first `k` agents of `scen_file`, whose map
-/// is `map_file`, and returns what it reported.
+/// is `map_file`, within `timeout`, its output file in `scratch`; returns what it reported.
 pub fn run(
-    env: &Env,
+    scratch: &Path,
+    timeout: Option<std::time::Duration>,
     config: &Config,
     program: &Path,
     map_file: &Path,
@@ -98,9 +98,9 @@ pub fn run(
         message,
         ..batch::Outcome::default()
     };
-    let out_file = env.scratch.join(format!("peer-{}-{k}.out", std::process::id()));
+    let out_file = scratch.join(format!("peer-{}-{k}.out", std::process::id()));
     let _ = std::fs::remove_file(&out_file);
-    let secs = env.batch.timeout.map_or(3600.0, |t| t.as_secs_f64());
+    let secs = timeout.map_or(3600.0, |t| t.as_secs_f64());
     let (map, scen, out, k) = (
         map_file.display().to_string(),
         scen_file.display().to_string(),

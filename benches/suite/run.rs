@@ -171,7 +171,8 @@ pub fn run(env: &Env, config: &Config, scen: &str, k: usize) -> Outcome {
             Ok(rows) => env.root.join("maps").join(rows.first().map_or("", |r| r.map.as_str())),
             Err(e) => return Outcome::failed(e),
         };
-        let row = crate::peers::run(env, config, program, &map_file, &scen_file, k);
+        let row =
+            crate::peers::run(&env.scratch, env.batch.timeout, config, program, &map_file, &scen_file, k);
         return Outcome { runs: vec![row.wall_seconds], row, ran: true, ..Outcome::skipped() };
     }
     let (scen_name, eps, args) =

@@ -12,7 +12,7 @@
 //! makespan ones makespan-optimal; a limit ends the search with the lower bound proved
 //! so far and the best plan found ([`Partial`]), never with a wrong bound.
 //!
-//! Beside either engine, [`anytime`] runs the constructive planner ([`lacam`]) and the
+//! Beside either engine, `anytime` runs the constructive planner ([`lacam`]) and the
 //! neighbourhood search that improves its plan ([`engine`]'s repair), sharing an
 //! [`incumbent::Incumbent`] with the engine: the best plan and the best bound, and the
 //! rule that stops the run as soon as the pair meets the algorithm's promise.
@@ -186,7 +186,7 @@ pub enum Event<'a> {
 /// nothing and cost a process and a whole formula each, the default engine is the
 /// classic loop (the engine's many small calls measured slower there: docs/engine.md).
 /// Beside it the constructive planner and the neighbourhood search keep an incumbent
-/// ([`anytime`]), which ends the run early once it meets the algorithm's promise and
+/// (module `anytime`), which ends the run early once it meets the algorithm's promise and
 /// is the best plan of a limit result.
 ///
 /// # Errors
