@@ -82,8 +82,11 @@ pub fn improve(
         incumbent.offer(&lns.paths);
     }
     while keep_going() {
-        if let Some(better) = incumbent.best().filter(|b| b.sum_of_costs < lns.cost) {
-            lns.adopt(better.paths);
+        // The atomic cost first: a copy of the plan only when another thread's is cheaper.
+        if incumbent.cost().is_some_and(|c| c < lns.cost) {
+            if let Some(better) = incumbent.best().filter(|b| b.sum_of_costs < lns.cost) {
+                lns.adopt(better.paths);
+            }
         }
         if lns.step()? {
             incumbent.offer(&lns.paths);
