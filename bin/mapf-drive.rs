@@ -44,7 +44,7 @@ use std::process::ExitCode;
 /// the first plan), and --anytime keeps improving it until --timeout or a proof.
 ///
 /// Exit codes: 0 plan found, 1 no plan exists, 2 usage/input/I-O error, 3 solver
-/// failed, 4 limit reached (--timeout, --solver-timeout, --max-delta, --max-clauses; the
+/// failed, 4 limit reached (--timeout, --memory, --solver-timeout, --max-delta, --max-clauses; the
 /// output is then a limit result: "status": "limit", the proven lower bound and the best
 /// plan found, if any), 5 plan written but its lower bound not certified (--certify),
 /// 129/130/143 interrupted by SIGHUP/SIGINT/SIGTERM (the solver is killed and the limit
@@ -67,6 +67,11 @@ struct Args {
     /// Wall-clock limit for one solver call, in seconds (default: what is left of --timeout).
     #[arg(long, value_name = "SECS")]
     solver_timeout: Option<f64>,
+    /// Resident-memory limit of this process, in MiB (0: none): past it the run stops as
+    /// at --timeout and writes the limit result with the best plan found (checked every
+    /// 10 ms on Linux; a solver process's memory is its own).
+    #[arg(long, value_name = "MIB", default_value_t = 0)]
+    memory: u64,
     /// Largest Delta to try before giving up (the default engine: in any one group).
     #[arg(long, value_name = "D")]
     max_delta: Option<u32>,
@@ -184,6 +189,9 @@ fn run(args: &Args) -> Result<u8> {
             args.solver
         );
     }
+    if args.memory > 0 {
+        mapf_sat::interrupt::watch_memory(args.memory.saturating_mul(1 << 20));
+    }
     let searched = search::run(&instance, &config, &mut certifier, |event| match event {
         _ if quiet => {}
         Event::Solving { delta, mu, clauses, .. } => {
@@ -199,6 +207,7 @@ fn run(args: &Args) -> Result<u8> {
         }
     });
     drop(ticker);
+    let searched = memory_is_a_limit(searched, args.memory);
     let records = certifier.into_records();
     let found = searched.as_ref().ok().and_then(|o| o.iterations.last()).map(|it| it.delta);
     let exported = exporter.finish(
@@ -311,6 +320,29 @@ fn run(args: &Args) -> Result<u8> {
         _ => {}
     }
     Ok(exit::OK)
+}
+
+/// Returns `searched` with a stop by the memory watch (`--memory mib`) as a limit, not
+/// a signal: exit 4, and the limit result names the flag.
+fn memory_is_a_limit(searched: Result<search::Outcome>, mib: u64) -> Result<search::Outcome> {
+    use mapf_sat::interrupt::MEMORY;
+    let reason = || format!("memory limit reached (--memory {mib} MiB)");
+    match searched {
+        Err(mapf_sat::Error::Stopped(mut partial)) if partial.signal == Some(MEMORY) => {
+            mapf_sat::interrupt::clear();
+            partial.signal = None;
+            partial.reason = reason();
+            Err(mapf_sat::Error::Stopped(partial))
+        }
+        Err(
+            mapf_sat::Error::Interrupted(MEMORY)
+            | mapf_sat::Error::Solver(mapf_sat::SolverError::Interrupted { signal: MEMORY, .. }),
+        ) => {
+            mapf_sat::interrupt::clear();
+            Err(mapf_sat::Error::Limit(reason()))
+        }
+        other => other,
+    }
 }
 
 /// Returns the line of a limit result's best plan: its cost, the bound and the gap.

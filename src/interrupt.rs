@@ -16,6 +16,10 @@ use std::sync::atomic::{AtomicI32, Ordering};
 
 static SIGNAL: AtomicI32 = AtomicI32::new(0);
 
+/// The flag's value when [`watch_memory`] stopped the run: no signal, a limit (the
+/// binaries report it as one, exit 4).
+pub const MEMORY: i32 = -1;
+
 extern "C" fn note(signal: libc::c_int) {
     SIGNAL.store(signal, Ordering::SeqCst);
 }
@@ -57,10 +61,33 @@ pub fn clear() {
     SIGNAL.store(0, Ordering::SeqCst);
 }
 
+/// Raises the flag with [`MEMORY`] once this process's resident memory exceeds
+/// `limit` bytes, checked every 10 ms by a thread of its own (Linux: /proc/self/statm;
+/// elsewhere no check). Running work then stops as on a signal and writes what it has.
+pub fn watch_memory(limit: u64) {
+    // SAFETY: sysconf only reads a configuration value.
+    let page = u64::try_from(unsafe { libc::sysconf(libc::_SC_PAGESIZE) }).unwrap_or(4096);
+    let resident = move || -> Option<u64> {
+        let statm = std::fs::read_to_string("/proc/self/statm").ok()?;
+        Some(statm.split_whitespace().nth(1)?.parse::<u64>().ok()? * page)
+    };
+    if resident().is_none() {
+        return;
+    }
+    std::thread::spawn(move || loop {
+        if resident().is_some_and(|r| r > limit) {
+            raise(MEMORY);
+            return;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    });
+}
+
 /// Returns the name of a signal number, for messages.
 #[must_use]
 pub fn name(signal: i32) -> &'static str {
     match signal {
+        MEMORY => "the memory limit",
         libc::SIGINT => "SIGINT",
         libc::SIGTERM => "SIGTERM",
         libc::SIGHUP => "SIGHUP",

@@ -80,7 +80,8 @@ fn jobs_give_the_plan_of_one_at_a_time() {
             .iter()
             .map(|jobs| {
                 let (code, plan, stderr) =
-                    drive(&[args, &["--jobs", jobs, "-q", "--engine", "classic"][..]].concat());
+                    // The classic loop alone: the planner's plan, cheaper or not, races it.
+                    drive(&[args, &["--jobs", jobs, "-q", "--engine", "classic", "--no-planner"][..]].concat());
                 assert_eq!(code, 0, "{args:?} --jobs {jobs}: {stderr}");
                 plan.expect("plan")
             })

@@ -233,7 +233,8 @@ fn a_search_stopped_at_a_limit_still_exports_its_last_unsat_formula() {
 #[test]
 fn help_lists_the_export_and_certify_flags() {
     let out = run(bin("mapf-drive").arg("--help"), b"");
-    let help = String::from_utf8_lossy(&out.stdout);
+    // Words, not lines: the help wraps at the terminal's width.
+    let help = String::from_utf8_lossy(&out.stdout).split_whitespace().collect::<Vec<_>>().join(" ");
     for flag in [
         "--export <DIR>",
         "--export-all",

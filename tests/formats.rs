@@ -41,7 +41,10 @@ fn drive_writes_every_format_and_validate_reads_each_back() {
     for &(scen, k) in INSTANCES {
         let json = dir.path().join("plan.json");
         let out = run(
-            bin("mapf-drive").args(["--scen", scen, "--agents", k, "--jobs", "1", "-q", "-o"]).arg(&json),
+            // The SAT side alone: the planner could prove a different optimal plan first.
+            bin("mapf-drive")
+                .args(["--scen", scen, "--agents", k, "--jobs", "1", "--no-planner", "-q", "-o"])
+                .arg(&json),
             b"",
         );
         assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
@@ -58,7 +61,19 @@ fn drive_writes_every_format_and_validate_reads_each_back() {
             let file = dir.path().join(format!("plan.{name}"));
             let out = run(
                 bin("mapf-drive")
-                    .args(["--scen", scen, "--agents", k, "--jobs", "1", "-q", "--format", name, "-o"])
+                    .args([
+                        "--scen",
+                        scen,
+                        "--agents",
+                        k,
+                        "--jobs",
+                        "1",
+                        "--no-planner",
+                        "-q",
+                        "--format",
+                        name,
+                        "-o",
+                    ])
                     .arg(&file),
                 b"",
             );

@@ -127,6 +127,32 @@ fn sigint_writes_the_best_plan_and_exits_130() {
 }
 
 #[test]
+fn a_memory_limit_writes_the_best_plan_and_exits_4() {
+    // The classic loop's formulas grow past 80 MiB within a second or two, after the
+    // first plan (milliseconds) and long before --timeout.
+    let t0 = Instant::now();
+    let args = [
+        "--scen",
+        SCEN,
+        "--agents",
+        HARD,
+        "--anytime",
+        "--engine",
+        "classic",
+        "--timeout",
+        "60",
+        "--memory",
+        "80",
+    ];
+    let (code, plan, stderr) = drive(&args);
+    assert_eq!(code, 4, "{stderr}");
+    assert!(t0.elapsed() < Duration::from_secs(50), "stopped by the timeout: {stderr}");
+    assert_eq!(plan["limit"], "memory limit reached (--memory 80 MiB)", "{plan}");
+    limit_with_plan(&plan, HARD);
+    assert!(stderr.contains("best plan: sum of costs"), "{stderr}");
+}
+
+#[test]
 fn unbounded_returns_a_first_plan_with_a_bound() {
     let (code, plan, stderr) =
         drive(&["--scen", SCEN, "--agents", "300", "--unbounded", "--timeout", "60", "-q"]);

@@ -36,6 +36,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
 use std::time::Instant;
 
+/// The least time a met rule's polish gets, in seconds.
+const POLISH: f64 = 0.05;
+
 /// Runs `config`'s search on `instance` with its incumbent (see the module docs).
 ///
 /// # Errors
@@ -203,7 +206,8 @@ fn helper(
     if !improve {
         return Ok(());
     }
-    // Once the rule is met (bounded), polish for a quarter of the time it took.
+    // Once the rule is met (bounded, unbounded), polish as long again as it took (the
+    // replan of every agent always runs once), then end the run.
     let met_at = std::cell::Cell::new(None::<f64>);
     let keep_going = || {
         if stop() || incumbent.proved() {
@@ -215,9 +219,13 @@ fn helper(
         let now = started.elapsed().as_secs_f64();
         let since = *met_at.get().get_or_insert(now);
         met_at.set(Some(since));
-        now < since * 1.25 + 0.02
+        now < since * 2.0 + POLISH
     };
-    engine::improve(instance, dist, config, incumbent, halt, &keep_going, seed)
+    let improved = engine::improve(instance, dist, config, incumbent, halt, &keep_going, seed);
+    if incumbent.met() {
+        incumbent.cancel().raise();
+    }
+    improved
 }
 
 /// Returns the run's answer from the SAT side's, the incumbent and what the helpers said.

@@ -5,8 +5,10 @@
 //!
 //! Both numbers only improve: a plan replaces the incumbent only if it is cheaper, a
 //! bound only if it is higher (every bound proved at any moment stays a bound). When
-//! the rule is met the incumbent raises its [`Cancel`], which ends the SAT search's
-//! solver calls, and says so in [`Incumbent::met`].
+//! the rule is met the incumbent says so in [`Incumbent::met`]; a proof raises its
+//! [`Cancel`] at once, which ends the SAT search's solver calls, while a factor or a
+//! first plan leaves that to the thread that polishes the plan (the SAT search keeps
+//! raising the bound meanwhile).
 
 use crate::graph::Vertex;
 use crate::solver::Cancel;
@@ -126,6 +128,12 @@ impl<'a> Incumbent<'a> {
         self.cost().is_some_and(|c| c <= self.lower())
     }
 
+    /// Returns whether a met rule waits for the polishing thread to end the run (a
+    /// factor or a first plan; see the module docs).
+    pub fn polished(&self) -> bool {
+        matches!(self.target, Target::Factor(_) | Target::First)
+    }
+
     /// Returns the flag raised when the stop rule is met (the SAT search's calls hold it).
     pub fn cancel(&self) -> Cancel {
         self.cancel.clone()
@@ -145,7 +153,9 @@ impl<'a> Incumbent<'a> {
             Target::First => true,
             Target::Never => false,
         });
-        if met && !self.met.swap(true, Ordering::SeqCst) {
+        let first = met && !self.met.swap(true, Ordering::SeqCst);
+        let proof = met && cost.is_some_and(|c| c <= lower);
+        if proof || (first && !self.polished()) {
             self.cancel.raise();
         }
     }

@@ -77,6 +77,10 @@ pub fn solve(
     let tables: Vec<&[u32]> = (0..n).map(|a| dist.to_goal(a)).collect();
     let mut rng = Rng::new(seed);
     let mut pibt = Pibt::new(&instance.graph, tables.clone(), goals.clone(), model, rng.next());
+    for (a, path) in super::scatter::paths(&instance.graph, &tables, &starts, &goals, seed).iter().enumerate()
+    {
+        pibt.prefer[a].extend(path.windows(2).map(|w| (w[0], w[1])));
+    }
     let mut nodes = Nodes::new(n);
     nodes.add(&starts, None, &tables);
     let mut stack: Vec<u32> = vec![0];
@@ -336,6 +340,9 @@ struct Pibt<'a> {
     next: Vec<Vertex>,
     /// Candidate stack shared by the recursion: (sort key, vertex).
     candidates: Vec<(u64, Vertex)>,
+    /// Per agent, the next vertex its space-use path ([`super::scatter`]) takes from a
+    /// vertex: tried first.
+    prefer: Vec<FxHashMap<Vertex, Vertex>>,
 }
 
 impl<'a> Pibt<'a> {
@@ -355,6 +362,7 @@ impl<'a> Pibt<'a> {
             now: vec![NONE; n],
             next: vec![NONE; n],
             candidates: Vec::new(),
+            prefer: vec![FxHashMap::default(); n],
         }
     }
 
@@ -487,8 +495,13 @@ impl<'a> Pibt<'a> {
     fn push_candidates(&mut self, i: usize, from: Vertex) -> usize {
         let table = self.dist[i];
         let base = self.candidates.len();
+        let preferred = self.prefer[i].get(&from).copied();
         for &u in self.graph.neighbors(from).iter().chain(std::iter::once(&from)) {
-            let key = (u64::from(table[u as usize]) << 32) | (self.rng.next() >> 32);
+            let key = if preferred == Some(u) {
+                0
+            } else {
+                (u64::from(table[u as usize]) << 32) | (self.rng.next() >> 32)
+            };
             self.candidates.push((key, u));
         }
         let end = self.candidates.len();

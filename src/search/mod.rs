@@ -23,6 +23,7 @@ pub mod engine;
 pub mod incumbent;
 pub mod lacam;
 pub mod progress;
+mod scatter;
 
 pub use engine::Techniques;
 

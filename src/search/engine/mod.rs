@@ -25,6 +25,7 @@ mod group;
 mod repair;
 mod reserve;
 mod single;
+mod sipp;
 
 pub(super) use repair::improve;
 

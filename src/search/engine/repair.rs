@@ -1,18 +1,22 @@
 //! Neighbourhood repair: the large-neighbourhood search that makes a complete plan
 //! cheaper (MAPF-LNS, Li, Chen, Harabor, Stuckey and Koenig, IJCAI 2021), with a repair
-//! of its own: besides replanning a neighbourhood's agents one by one by space-time A*
-//! around everyone else (prioritized planning, the fast repair), a small neighbourhood
+//! of its own: besides replanning a neighbourhood's agents one by one by safe-interval
+//! A* around everyone else ([`super::sipp`]; prioritized planning, the fast repair), a
+//! small neighbourhood
 //! is re-solved *optimally* around everyone else's paths by the engine's group formula
 //! (the same query independence detection's replans ask, [`Group::replan_avoiding`]),
 //! its cost bound lowered until UNSAT: the best repair there is.
 //!
 //! Neighbourhoods are chosen as MAPF-LNS does, by adaptive weights over three rules: an
 //! agent with a large delay and the agents in its way, the agents around an
-//! intersection, and agents at random. A repair is kept only if it is cheaper; every
-//! kept plan goes to the incumbent.
+//! intersection, and agents at random. Which repair a step uses follows their recent
+//! gains per second (the formula's MDDs are cheap on a 64x64 room map and long on a
+//! 256x256 one). A repair is kept only if it is cheaper; every kept plan goes to the
+//! incumbent. The search starts by replanning every agent ([`Lns::restart`]).
 
 use super::group::Group;
 use super::reserve::{Others, Reservations};
+use super::sipp;
 use super::{formula, Context};
 use crate::algorithm::Algorithm;
 use crate::distances::Distances;
@@ -24,9 +28,7 @@ use crate::plan::path_cost;
 use crate::search::incumbent::Incumbent;
 use crate::search::Config;
 use crate::solver::{Cancel, SolverError};
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 /// Agents in a neighbourhood replanned by A*.
 const PP_SIZE: usize = 8;
@@ -43,8 +45,9 @@ const ASTAR_NODES: usize = 200_000;
 /// The same for the replan of every agent ([`Lns::restart`]), where one agent's
 /// failure costs the whole replan.
 const RESTART_NODES: usize = 400_000;
-/// How many orders the replan of every agent tries.
-const RESTARTS: usize = 3;
+/// How many orders the replan of every agent tries (one try of 1000 agents on
+/// warehouse-20-40-10-2-1 takes about 0.1 s; the ninth succeeded there).
+const RESTARTS: usize = 40;
 /// How fast the neighbourhood rules' weights follow their recent gains.
 const REACTION: f64 = 0.1;
 
@@ -121,6 +124,9 @@ struct Lns<'c, 'a> {
     /// Agents the blocked rule picked lately (it moves on to others).
     tabu: rustc_hash::FxHashSet<usize>,
     steps: u64,
+    /// Each repair's recent gain per second (A*, formula), which sets how often the
+    /// formula repair runs.
+    rates: [f64; 2],
     /// Whether formula repairs are possible (the solver can be made) and worth trying.
     sat: bool,
 }
@@ -140,6 +146,7 @@ impl<'c, 'a> Lns<'c, 'a> {
             crossings,
             tabu: Default::default(),
             steps: 0,
+            rates: [0.0; 2],
             sat: ctx.instance.agents.len() >= 2,
         };
         lns.adopt(paths);
@@ -156,14 +163,17 @@ impl<'c, 'a> Lns<'c, 'a> {
         self.paths = paths;
     }
 
-    /// Replans every agent by A*, in order of distance, longest first; returns whether
-    /// the plan became cheaper.
+    /// Replans every agent by A*, in order of distance, shortest first; returns whether
+    /// the plan became cheaper. Shortest first, because an agent planned early parks
+    /// early: the longer paths planned later bend around it, usually at no cost on an
+    /// open map, where longest first makes the short ones wait at their goals for the
+    /// long ones to pass (Berlin_1_256, 300 agents: 0.1% above the bound against 9.8%).
     /// An agent that finds no path moves to the front of the order for the next try
     /// (up to [`RESTARTS`] tries, while `keep_going` says so).
     fn restart(&mut self, keep_going: &dyn Fn() -> bool) -> bool {
         let dist = self.ctx.dist;
         let mut agents: Vec<usize> = (0..self.paths.len()).collect();
-        agents.sort_by_key(|&a| Reverse(dist.xi0_of(a)));
+        agents.sort_by_key(|&a| dist.xi0_of(a));
         let old = self.cost;
         for &a in &agents {
             self.reserved.remove(a, std::slice::from_ref(&self.paths[a]));
@@ -201,9 +211,7 @@ impl<'c, 'a> Lns<'c, 'a> {
     fn step(&mut self) -> Result<bool> {
         self.steps += 1;
         let n = self.paths.len();
-        // Every eighth step a formula repair of a few agents (one costs about as much
-        // as eight A* repairs, measured on random-32-32-10 with 150 agents).
-        let by_formula = self.sat && self.steps % 8 == 0;
+        let by_formula = self.sat && self.rng.unit() < self.formula_share();
         let size = if by_formula { SAT_SIZE } else { PP_SIZE }.min(n);
         let rule = self.pick_rule();
         let agents = self.neighbourhood(RULES[rule], size);
@@ -214,11 +222,13 @@ impl<'c, 'a> Lns<'c, 'a> {
         for &a in &agents {
             self.reserved.remove(a, std::slice::from_ref(&self.paths[a]));
         }
+        let began = Instant::now();
         let repaired = if by_formula && agents.len() >= 2 {
             self.by_formula(&agents, old)?
         } else {
             self.by_astar(&agents, old)
         };
+        let seconds = began.elapsed().as_secs_f64().max(1e-6);
         let gain = match repaired {
             Some(new) => {
                 let cost: u64 = new.iter().map(|p| path_cost(p)).sum();
@@ -239,7 +249,21 @@ impl<'c, 'a> Lns<'c, 'a> {
         let w = &mut self.weights[rule];
         *w = (1.0 - REACTION) * *w + REACTION * (gain as f64 / agents.len() as f64);
         *w = w.max(0.01);
+        let r = &mut self.rates[usize::from(by_formula)];
+        *r = (1.0 - REACTION) * *r + REACTION * (gain as f64 / seconds);
         Ok(gain > 0)
+    }
+
+    /// Returns the share of steps the formula repair gets: as its gain per second
+    /// compares with A*'s, within [1/32, 3/4]. Measured: on room-64-64-8 (500 agents)
+    /// it gains as fast as A*, on den520d (1000 agents) a hundred times slower, its
+    /// MDDs being long there.
+    fn formula_share(&self) -> f64 {
+        let [astar, formula] = self.rates;
+        if astar + formula <= 0.0 {
+            return 1.0 / 8.0;
+        }
+        (formula / (astar + formula)).clamp(1.0 / 32.0, 0.75)
     }
 
     fn pick_rule(&mut self) -> usize {
@@ -378,64 +402,24 @@ impl<'c, 'a> Lns<'c, 'a> {
     }
 
     /// Returns agent `a`'s cheapest path of cost at most `cap` around every reserved
-    /// path, by A* over (vertex, time); the rules are the formula's and
-    /// [`super::single`]'s: no shared vertex, no swap, no following in the pebble model,
-    /// and done at the goal only once nobody comes there later.
+    /// path ([`sipp::path`]), within `nodes` states.
     fn astar(&self, a: usize, cap: u64, nodes: usize) -> Option<Vec<Vertex>> {
         let (instance, dist) = (self.ctx.instance, self.ctx.dist);
         let agent = instance.agents[a];
-        let dg = dist.to_goal(a);
         let cap = u32::try_from(cap).unwrap_or(u32::MAX);
-        let (last, parked) = self.reserved.last_at(agent.goal);
-        if parked || cap < dist.xi0_of(a) {
+        // Someone parked at the goal for good: no path ends there.
+        if self.reserved.last_at(agent.goal).1 || cap < dist.xi0_of(a) {
             return None;
         }
-        let done_from = last.map_or(0, |t| t + 1);
-        let pebble = self.ctx.config.model == Model::Pebble;
-        let at = |t: u32, v: Vertex| self.reserved.at(t, v);
-        if at(0, agent.start).is_some() {
-            return None;
-        }
-        let key = |t: u32, v: Vertex| (u64::from(t) << 32) | u64::from(v);
-        let mut parent: super::FastMap<u64, Vertex> = super::FastMap::default();
-        let mut open = BinaryHeap::new();
-        parent.insert(key(0, agent.start), agent.start);
-        open.push(Reverse((dg[agent.start as usize], Reverse(0u32), agent.start)));
-        while let Some(Reverse((_, Reverse(t), v))) = open.pop() {
-            if parent.len() > nodes {
-                return None;
-            }
-            if v == agent.goal && t >= done_from {
-                let mut path = vec![v];
-                let mut here = v;
-                for s in (1..=t).rev() {
-                    here = parent.get(&key(s, here)).copied().unwrap_or(here);
-                    path.push(here);
-                }
-                path.reverse();
-                return Some(path);
-            }
-            let next = t + 1;
-            for &u in std::iter::once(&v).chain(instance.graph.neighbors(v)) {
-                let f = next.saturating_add(dg[u as usize]);
-                if f > cap || parent.contains_key(&key(next, u)) || at(next, u).is_some() {
-                    continue;
-                }
-                if u != v {
-                    let blocked = if pebble {
-                        at(t, u).is_some() || at(next, v).is_some()
-                    } else {
-                        at(t, u).is_some_and(|b| at(next, v) == Some(b))
-                    };
-                    if blocked {
-                        continue;
-                    }
-                }
-                parent.insert(key(next, u), v);
-                open.push(Reverse((f, Reverse(next), u)));
-            }
-        }
-        None
+        let query = sipp::Query {
+            start: agent.start,
+            goal: agent.goal,
+            to_goal: dist.to_goal(a),
+            cap,
+            pebble: self.ctx.config.model == Model::Pebble,
+            nodes,
+        };
+        sipp::path(&instance.graph, &self.reserved, &query)
     }
 
     /// Re-solves `agents` together by the group formula around the rest, lowering the

@@ -36,7 +36,7 @@ impl Others {
 /// Every group's planned positions, by vertex.
 #[derive(Debug, Default)]
 pub(super) struct Reservations {
-    /// Per vertex, every visit before the visiting agent parks.
+    /// Per vertex, every visit before the visiting agent parks, in order of time.
     visits: FastMap<Vertex, Vec<Visit>>,
     /// Per vertex, when an agent arrives there for good, and its group.
     parked: FastMap<Vertex, (u32, usize)>,
@@ -57,7 +57,9 @@ impl Reservations {
             let Some(&end) = path.last() else { continue };
             for (t, &v) in path.iter().enumerate() {
                 let from = t.checked_sub(1).map(|s| path[s]).filter(|&u| u != v);
-                self.visits.entry(v).or_default().push(Visit { t: t as u32, owner, from });
+                let list = self.visits.entry(v).or_default();
+                let at = list.partition_point(|x| x.t <= t as u32);
+                list.insert(at, Visit { t: t as u32, owner, from });
                 self.at.insert(key(t as u32, v), owner);
             }
             self.parked.insert(end, (path.len() as u32 - 1, owner));
@@ -101,6 +103,29 @@ impl Reservations {
     /// Returns the group at `v` at `t`, on its way or parked there.
     pub fn at(&self, t: u32, v: Vertex) -> Option<usize> {
         self.at.get(&key(t, v)).copied().or_else(|| self.parked.get(&v).filter(|p| p.0 <= t).map(|p| p.1))
+    }
+
+    /// Writes into `out` the safe intervals of `v` (the times nobody is there, as
+    /// `[first, last]`, `u32::MAX` for no end) that meet `[from, to]`, in order.
+    pub fn free(&self, v: Vertex, from: u32, to: u32, out: &mut Vec<(u32, u32)>) {
+        out.clear();
+        let list = self.visits.get(&v).map_or(&[][..], Vec::as_slice);
+        // Taken from `end` on: whoever parks there.
+        let end = self.parked.get(&v).map_or(u32::MAX, |p| p.0);
+        let first = list.partition_point(|x| x.t < from);
+        let mut start = first.checked_sub(1).map_or(0, |i| list[i].t + 1);
+        for x in &list[first..] {
+            if start > to || start >= end {
+                return;
+            }
+            if x.t > start {
+                out.push((start, (x.t - 1).min(end - 1)));
+            }
+            start = start.max(x.t + 1);
+        }
+        if start <= to && start < end {
+            out.push((start, if end == u32::MAX { u32::MAX } else { end - 1 }));
+        }
     }
 
     /// Returns the groups whose plans visit `v`.
