@@ -6,7 +6,8 @@
 use clap::{Args, Parser, Subcommand};
 use mapf_sat::batch::{self, list, merge, Env, Event, Ladder, Options, Plans, Source, Spec};
 use mapf_sat::cli;
-use mapf_sat::error::{exit, Error, Result};
+use mapf_sat::error::{Error, Result};
+use mapf_sat::exit;
 use mapf_sat::plan::OutputFormat;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;

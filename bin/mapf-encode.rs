@@ -6,7 +6,8 @@ use clap::Parser;
 use mapf_sat::cli::{self, InstanceArgs, IterationArgs, OutputArgs};
 use mapf_sat::distances::Distances;
 use mapf_sat::encode;
-use mapf_sat::error::{exit, Result};
+use mapf_sat::error::Result;
+use mapf_sat::exit;
 use mapf_sat::header;
 use std::process::ExitCode;
 

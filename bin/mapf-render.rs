@@ -5,7 +5,8 @@
 
 use clap::Parser;
 use mapf_sat::cli::{self, InstanceArgs, ModelArgs, OutputArgs, PlanFileArgs};
-use mapf_sat::error::{exit, Error, Result};
+use mapf_sat::error::{Error, Result};
+use mapf_sat::exit;
 use mapf_sat::output::{self, Output};
 use mapf_sat::render::{self, View};
 use mapf_sat::validate;

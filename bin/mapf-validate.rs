@@ -6,7 +6,8 @@
 
 use clap::Parser;
 use mapf_sat::cli::{self, InstanceArgs, ModelArgs, PlanFileArgs};
-use mapf_sat::error::{exit, Error, Result};
+use mapf_sat::error::{Error, Result};
+use mapf_sat::exit;
 use mapf_sat::validate;
 use mapf_sat::Model;
 use std::io::Write;

@@ -1,41 +1,9 @@
-//! The crate's error type and the one exit-code table all the binaries share.
-//!
-//! | code | meaning |
-//! |---:|---|
-//! | 0 | done: formula written, plan found, plan valid, picture drawn |
-//! | 1 | a definite no: the plan is invalid, or the instance provably has no plan; `mapf-batch`: a plan was invalid; `mapf-batch merge`: rows contradict each other or are missing |
-//! | 2 | usage error, bad input file, I/O error |
-//! | 3 | the SAT solver failed: crashed, was killed, printed garbage or a wrong model |
-//! | 4 | a limit was reached (time, iterations, formula size) before an answer |
-//! | 5 | `--certify`: the plan is written, but its lower bound is not certified |
-//! | 129 / 130 / 143 | interrupted by SIGHUP / SIGINT / SIGTERM |
-//!
-//! A broken pipe on stdout is not an error: the reader has all it wanted, exit 0.
+//! The crate's error type, and the one place that maps an error to its exit code
+//! ([`Error::exit_code`]; the codes are named in [`crate::exit`]).
 
+use crate::exit;
 use crate::instance::InputError;
 use crate::solver::SolverError;
-
-/// Exit codes, named once (see the module table).
-pub mod exit {
-    /// Done.
-    pub const OK: u8 = 0;
-    /// A definite no: invalid plan, or no plan exists.
-    pub const NO: u8 = 1;
-    /// Usage, input or I/O error.
-    pub const ERROR: u8 = 2;
-    /// The SAT solver failed.
-    pub const SOLVER: u8 = 3;
-    /// A limit was reached before an answer.
-    pub const LIMIT: u8 = 4;
-    /// A certified bound was asked for and not every refutation checked.
-    pub const NOT_CERTIFIED: u8 = 5;
-    /// Interrupted by SIGINT.
-    pub const SIGINT: u8 = 130;
-    /// Interrupted by SIGTERM.
-    pub const SIGTERM: u8 = 143;
-    /// Interrupted by SIGHUP.
-    pub const SIGHUP: u8 = 129;
-}
 
 /// Everything that can stop a mapf-sat command.
 #[derive(Debug, thiserror::Error)]
@@ -125,7 +93,7 @@ impl From<crate::output::OutputError> for Error {
 }
 
 impl Error {
-    /// Returns the exit code for this error (see the module table).
+    /// Returns the exit code for this error (the table of [`crate::exit`]).
     #[must_use]
     pub fn exit_code(&self) -> u8 {
         match self {
@@ -141,13 +109,11 @@ impl Error {
             Error::Batch(crate::batch::BatchError::Contradictions(_)) => exit::NO,
             Error::Unsolvable(_) | Error::InvalidPlan(_) => exit::NO,
             Error::Stopped(partial) if partial.signal.is_some() => {
-                u8::try_from(128 + partial.signal.unwrap_or_default()).unwrap_or(exit::ERROR)
+                exit::signal(partial.signal.unwrap_or_default())
             }
             Error::Limit(_) | Error::Stopped(_) => exit::LIMIT,
-            Error::Interrupted(signal) => u8::try_from(128 + signal).unwrap_or(exit::ERROR),
-            Error::Solver(SolverError::Interrupted { signal, .. }) => {
-                u8::try_from(128 + signal).unwrap_or(exit::ERROR)
-            }
+            Error::Interrupted(signal) => exit::signal(*signal),
+            Error::Solver(SolverError::Interrupted { signal, .. }) => exit::signal(*signal),
             Error::Decode(_) => exit::SOLVER,
             Error::Solver(e) if e.is_limit() => exit::LIMIT,
             Error::Solver(_) => exit::SOLVER,

@@ -26,6 +26,7 @@ pub mod diag;
 pub mod distances;
 pub mod encode;
 pub mod error;
+pub mod exit;
 pub mod export;
 pub mod graph;
 pub mod header;

@@ -13,7 +13,8 @@
 use super::plans::Plans;
 use super::row::{Outcome, Status};
 use super::task::Task;
-use crate::error::{exit, Error, Result};
+use crate::error::{Error, Result};
+use crate::exit;
 use crate::plan::Iteration;
 use crate::solver::process::{self, Input, Job};
 use crate::solver::{Cancel, Exit, SolverError};
