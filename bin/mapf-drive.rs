@@ -238,7 +238,7 @@ fn run(args: &Args) -> Result<u8> {
     let mut outcome = match searched {
         Ok(outcome) => outcome,
         // A limit still reports what was proved (and the best plan, if any), then exits 4.
-        Err(mapf_sat::Error::Stopped(mut partial)) => {
+        Err(search::Error::Stopped(mut partial)) => {
             // A signal stopped the search: what it found is still written (a second
             // signal stops that), and the exit code is still the signal's.
             mapf_sat::interrupt::clear();
@@ -278,7 +278,7 @@ fn run(args: &Args) -> Result<u8> {
                     );
                 }
             }
-            return Err(e);
+            return Err(e.into());
         }
     };
     let exported = exported?;

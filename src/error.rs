@@ -3,6 +3,7 @@
 
 use crate::exit;
 use crate::instance::InputError;
+use crate::search;
 use crate::solver::SolverError;
 
 /// Everything that can stop a mapf-sat command.
@@ -37,7 +38,7 @@ pub enum Error {
     Limit(String),
     /// A search stopped at a limit; what it had proved and found by then.
     #[error("limit reached: {}; lower bound {} proven", .0.reason, .0.lower_bound)]
-    Stopped(Box<crate::search::Partial>),
+    Stopped(Box<search::Partial>),
     /// SIGINT or SIGTERM arrived; the work was stopped and cleaned up.
     #[error("interrupted by {}", crate::interrupt::name(*.0))]
     Interrupted(i32),
@@ -92,6 +93,20 @@ impl From<crate::output::OutputError> for Error {
     }
 }
 
+impl From<search::Error> for Error {
+    fn from(e: search::Error) -> Error {
+        match e {
+            search::Error::Limit(reason) => Error::Limit(reason),
+            search::Error::Stopped(partial) => Error::Stopped(partial),
+            search::Error::Interrupted(signal) => Error::Interrupted(signal),
+            search::Error::Unsolvable(reason) => Error::Unsolvable(reason),
+            search::Error::Solver(e) => Error::Solver(e),
+            search::Error::Decode(e) => Error::Decode(e),
+            search::Error::Encode(e) => Error::from(e),
+        }
+    }
+}
+
 impl Error {
     /// Returns the exit code for this error (the table of [`crate::exit`]).
     #[must_use]
@@ -134,3 +149,30 @@ impl Error {
 
 /// The crate's result type.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Returns the exit code of a module's error, checking that the top layer prints
+    /// its message unchanged.
+    fn code(e: impl Into<Error> + std::fmt::Display) -> u8 {
+        let message = e.to_string();
+        let e: Error = e.into();
+        assert_eq!(e.to_string(), message);
+        e.exit_code()
+    }
+
+    #[test]
+    fn search_errors_keep_their_message_and_code() {
+        assert_eq!(code(search::Error::Limit("time".into())), exit::LIMIT);
+        assert_eq!(code(search::Error::Interrupted(libc::SIGINT)), exit::SIGINT);
+        assert_eq!(code(search::Error::Unsolvable("agent 0".into())), exit::NO);
+        assert_eq!(code(search::Error::Solver(SolverError::EmptySpec)), exit::SOLVER);
+        let short = crate::encode::EncodeError::HorizonTooShort { mu: 1, agent: 0, distance: 2, mu0: 2 };
+        assert_eq!(code(search::Error::from(short)), exit::ERROR);
+        let large = crate::encode::EncodeError::TooLarge { delta: 0, estimate: 9, nodes: 3, max: 1 };
+        assert!(matches!(search::Error::from(large.clone()), search::Error::Limit(_)));
+        assert_eq!(code(search::Error::from(large)), exit::LIMIT);
+    }
+}

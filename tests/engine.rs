@@ -8,7 +8,7 @@ use mapf_sat::cardinality::Cardinality;
 use mapf_sat::instance::{movingai, Instance};
 use mapf_sat::plan::Answer;
 use mapf_sat::search::{self, Config, Engine, Guarantee, Outcome, Techniques};
-use mapf_sat::{Embedded, Error, Model};
+use mapf_sat::{Embedded, Model};
 
 /// Returns a library configuration of the default engine with `techniques`.
 pub fn config(algorithm: Algorithm, model: Model, techniques: Techniques) -> Config {
@@ -112,10 +112,10 @@ fn check_run(
         // the constructive planner's exhausted search may prove it (issue 17).
         config.max_delta = Some(4);
         match search::run(instance, &config, &mut Embedded, |_| {}) {
-            Err(Error::Stopped(p)) => {
+            Err(search::Error::Stopped(p)) => {
                 assert!(p.best.is_none(), "{what}: a plan of an unsolvable instance");
             }
-            Err(Error::Unsolvable(_)) => {}
+            Err(search::Error::Unsolvable(_)) => {}
             other => panic!("{what}: expected a limit, got {:?}", other.map(|o| o.sum_of_costs)),
         }
         return;

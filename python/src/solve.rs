@@ -13,9 +13,9 @@ use crate::instance::Instance;
 use crate::{choice, guard, panic_err, py_err};
 use mapf_sat::algorithm::{Algorithm, Eps};
 use mapf_sat::amo::Amo;
+use mapf_sat::interrupt;
 use mapf_sat::plan::{self, Claims, Iteration, Meta, OutputFormat, Plan, Status};
-use mapf_sat::search::{self, Config, Engine, Guarantee, Outcome, Partial, Techniques};
-use mapf_sat::{interrupt, Error};
+use mapf_sat::search::{self, Config, Engine, Error, Guarantee, Outcome, Partial, Techniques};
 use pyo3::exceptions::{PyKeyboardInterrupt, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -150,7 +150,7 @@ fn output_format(name: &str) -> Option<OutputFormat> {
 
 /// What the worker thread hands back.
 struct Searched {
-    result: mapf_sat::Result<Outcome>,
+    result: search::Result<Outcome>,
     solver: String,
     seconds: f64,
 }
@@ -364,7 +364,7 @@ fn result(
         Err(e @ (Error::Interrupted(_) | Error::Solver(mapf_sat::SolverError::Interrupted { .. }))) => {
             return Err(PyKeyboardInterrupt::new_err(e.to_string()))
         }
-        Err(e) => return Err(py_err(e)),
+        Err(e) => return Err(py_err(e.into())),
     };
     stats["iterations"] = serde_json::to_value(&iterations).unwrap_or_default();
     stats["engine"] = match engine {

@@ -28,9 +28,9 @@ use super::{
 };
 use crate::algorithm::Algorithm;
 use crate::distances::Distances;
-use crate::error::{Error, Result};
 use crate::instance::Instance;
 use crate::plan::{Answer, Iteration};
+use crate::search::{Error, Result};
 use crate::solver::{Cancel, Solve, SolverError};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;

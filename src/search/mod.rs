@@ -29,8 +29,9 @@ pub use engine::Techniques;
 use crate::algorithm::{Algorithm, Eps};
 use crate::amo::Amo;
 use crate::cardinality::Cardinality;
-use crate::distances::Distances;
-use crate::error::{Error, Result};
+use crate::decode::DecodeError;
+use crate::distances::{Distances, Unreachable};
+use crate::encode::EncodeError;
 use crate::graph::Vertex;
 use crate::instance::Instance;
 use crate::model::Model;
@@ -315,6 +316,58 @@ pub struct Partial {
     /// The signal (SIGINT, SIGTERM, SIGHUP) that stopped the search, if one did.
     pub signal: Option<i32>,
 }
+
+/// What can end a search without a plan: a limit (inside the search; [`run`] returns
+/// it as [`Error::Stopped`], with what was found by then), a signal, an instance
+/// without a plan, a solver that gave no trustworthy answer. The messages are the
+/// commands' own: the top layer (the crate's `Error`, which the search does not know)
+/// takes each variant as its own kind and picks the exit code.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A limit was reached before an answer: time, `--max-delta`, formula size, or the
+    /// incumbent that made the rest of the search moot.
+    #[error("limit reached: {0}")]
+    Limit(String),
+    /// The search stopped at a limit; what it had proved and found by then.
+    #[error("limit reached: {}; lower bound {} proven", .0.reason, .0.lower_bound)]
+    Stopped(Box<Partial>),
+    /// SIGINT, SIGTERM or SIGHUP arrived (the signal number).
+    #[error("interrupted by {}", crate::interrupt::name(*.0))]
+    Interrupted(i32),
+    /// The instance provably has no plan (an unreachable goal, an exhausted
+    /// configuration space).
+    #[error("no plan exists: {0}")]
+    Unsolvable(String),
+    /// The SAT solver gave no trustworthy answer (or reached its time limit).
+    #[error(transparent)]
+    Solver(#[from] SolverError),
+    /// A model that satisfies its formula but gives no plan.
+    #[error("model gives no plan: {0}")]
+    Decode(#[from] DecodeError),
+    /// A formula the encoder refuses for a reason other than its size (which is a
+    /// [`Error::Limit`]).
+    #[error(transparent)]
+    Encode(EncodeError),
+}
+
+impl From<EncodeError> for Error {
+    fn from(e: EncodeError) -> Error {
+        match e {
+            too_large @ EncodeError::TooLarge { .. } => Error::Limit(too_large.to_string()),
+            other => Error::Encode(other),
+        }
+    }
+}
+
+impl From<Unreachable> for Error {
+    fn from(e: Unreachable) -> Error {
+        Error::Unsolvable(e.to_string())
+    }
+}
+
+/// The search's result type.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
 
 /// Returns the limit a solver call's time limit `e` stands for when it was what was left
 /// of `--timeout` (the run's clock started at `started`): the message names `--timeout`,

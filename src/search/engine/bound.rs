@@ -13,9 +13,9 @@
 use super::group::Group;
 use super::{Context, FastMap};
 use crate::algorithm::Algorithm;
-use crate::error::{Error, Result};
 use crate::graph::Vertex;
 use crate::model::Model;
+use crate::search::{Error, Result};
 
 /// The largest Delta a pair is solved to: past it the pair counts what it proved.
 const PAIR_MAX_DELTA: u32 = 24;

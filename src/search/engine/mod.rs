@@ -33,10 +33,10 @@ use super::{costs, limit_or_failure, Config, Event, Guarantee, Outcome, Partial}
 use crate::algorithm::Algorithm;
 use crate::cardinality::Cardinality;
 use crate::distances::Distances;
-use crate::error::{Error, Result};
 use crate::graph::Vertex;
 use crate::instance::Instance;
 use crate::plan::Iteration;
+use crate::search::{Error, Result};
 use crate::solver::incremental::Incremental;
 use crate::solver::{Cancel, Limits, SolverError};
 use collide::{collisions, Track};
