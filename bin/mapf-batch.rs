@@ -201,7 +201,7 @@ fn run(args: &RunArgs) -> Result<u8> {
         }
         Event::Row { done, row } => mapf_sat::diag!("[{done}] {}", batch::progress_line(row)),
     });
-    let summary = match summary {
+    let summary = match summary.map_err(Error::from) {
         Err(Error::Interrupted(signal)) => {
             mapf_sat::diag!(
                 "mapf-batch: interrupted by {}: the rows written are kept in {name}, the ones in flight dropped; run the same command again to go on",

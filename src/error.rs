@@ -1,8 +1,17 @@
-//! The crate's error type, and the one place that maps an error to its exit code
-//! ([`Error::exit_code`]; the codes are named in [`crate::exit`]).
+//! The top-level error: everything that can stop a mapf-sat command, and the one place
+//! that maps an error to its exit code ([`Error::exit_code`], the codes named in
+//! [`crate::exit`]).
+//!
+//! The library modules below own their errors ([`crate::search::Error`],
+//! [`BatchError`], [`SolverError`], [`InputError`], ...) and know
+//! nothing of this one; the `From` impls here sort each into its kind, keeping the
+//! module's message. Only the command-line layer ([`crate::cli`] and the binaries)
+//! uses it.
 
+use crate::batch::BatchError;
 use crate::exit;
 use crate::instance::InputError;
+use crate::lock::LockError;
 use crate::search;
 use crate::solver::SolverError;
 
@@ -55,9 +64,9 @@ pub enum Error {
     #[error(transparent)]
     Checker(#[from] crate::certify::CheckError),
     /// A batch's list cannot be run, its results file is locked, or the files to merge
-    /// contradict each other.
+    /// contradict each other (the rest of [`BatchError`] is sorted into the kinds above).
     #[error(transparent)]
-    Batch(#[from] crate::batch::BatchError),
+    Batch(Box<BatchError>),
 }
 
 impl From<crate::encode::EncodeError> for Error {
@@ -75,11 +84,11 @@ impl From<crate::distances::Unreachable> for Error {
     }
 }
 
-impl From<crate::lock::LockError> for Error {
-    fn from(e: crate::lock::LockError) -> Error {
+impl From<LockError> for Error {
+    fn from(e: LockError) -> Error {
         match e {
-            crate::lock::LockError::Io { path, source } => Error::Io { path, source },
-            crate::lock::LockError::Interrupted(signal) => Error::Interrupted(signal),
+            LockError::Io { path, source } => Error::Io { path, source },
+            LockError::Interrupted(signal) => Error::Interrupted(signal),
         }
     }
 }
@@ -107,6 +116,29 @@ impl From<search::Error> for Error {
     }
 }
 
+impl From<BatchError> for Error {
+    fn from(e: BatchError) -> Error {
+        match e {
+            BatchError::Usage(message) => Error::Usage(message),
+            BatchError::Input(e) => Error::Input(e),
+            BatchError::Io { path, source } => Error::Io { path, source },
+            BatchError::PlanWrite(e) => Error::PlanWrite(e),
+            BatchError::Lock(e) => Error::from(e),
+            BatchError::Output(e) => Error::from(e),
+            BatchError::Interrupted(signal) => Error::Interrupted(signal),
+            own @ (BatchError::Locked { .. } | BatchError::Contradictions(_) | BatchError::List(_)) => {
+                Error::Batch(Box::new(own))
+            }
+        }
+    }
+}
+
+impl From<crate::batch::ListError> for Error {
+    fn from(e: crate::batch::ListError) -> Error {
+        Error::Batch(Box::new(BatchError::List(e)))
+    }
+}
+
 impl Error {
     /// Returns the exit code for this error (the table of [`crate::exit`]).
     #[must_use]
@@ -118,10 +150,15 @@ impl Error {
             | Error::Io { .. }
             | Error::Usage(_)
             | Error::Checker(_) => exit::ERROR,
-            Error::Batch(crate::batch::BatchError::Locked { .. } | crate::batch::BatchError::List(_)) => {
-                exit::ERROR
-            }
-            Error::Batch(crate::batch::BatchError::Contradictions(_)) => exit::NO,
+            Error::Batch(e) => match **e {
+                BatchError::Contradictions(_) => exit::NO,
+                BatchError::Interrupted(signal) | BatchError::Lock(LockError::Interrupted(signal)) => {
+                    exit::signal(signal)
+                }
+                // A locked results file, a list that cannot be run (and the input, I/O
+                // and usage errors, which `From` sorts into their own kinds).
+                _ => exit::ERROR,
+            },
             Error::Unsolvable(_) | Error::InvalidPlan(_) => exit::NO,
             Error::Stopped(partial) if partial.signal.is_some() => {
                 exit::signal(partial.signal.unwrap_or_default())
@@ -153,6 +190,8 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::instance::InputErrorKind;
+    use std::io;
 
     /// Returns the exit code of a module's error, checking that the top layer prints
     /// its message unchanged.
@@ -174,5 +213,21 @@ mod tests {
         let large = crate::encode::EncodeError::TooLarge { delta: 0, estimate: 9, nodes: 3, max: 1 };
         assert!(matches!(search::Error::from(large.clone()), search::Error::Limit(_)));
         assert_eq!(code(search::Error::from(large)), exit::LIMIT);
+    }
+
+    #[test]
+    fn batch_errors_keep_their_message_and_code() {
+        assert_eq!(code(BatchError::Locked { path: "r.csv".into() }), exit::ERROR);
+        assert_eq!(code(BatchError::Contradictions(vec!["a".into()])), exit::NO);
+        assert_eq!(code(BatchError::Usage("--plans".into())), exit::ERROR);
+        let input = InputError::file("r.csv", InputErrorKind::Message("not UTF-8 text".into()));
+        assert_eq!(code(BatchError::Input(input)), exit::ERROR);
+        assert_eq!(code(BatchError::Interrupted(libc::SIGTERM)), exit::SIGTERM);
+        assert_eq!(code(BatchError::Lock(LockError::Interrupted(libc::SIGHUP))), exit::SIGHUP);
+        let pipe = BatchError::io("<stdout>", io::Error::from(io::ErrorKind::BrokenPipe));
+        assert!(Error::from(pipe).is_broken_pipe());
+        // Built by hand rather than by `From`, the kinds `From` sorts out keep their code.
+        let by_hand = Error::Batch(Box::new(BatchError::Interrupted(libc::SIGINT)));
+        assert_eq!(by_hand.exit_code(), exit::SIGINT);
     }
 }

@@ -10,10 +10,10 @@
 //! `mapf-batch` itself, or a `mapf-drive` or `mapf-validate` that cannot be started,
 //! is an error of the call.
 
+use super::error::{BatchError, Result};
 use super::plans::Plans;
 use super::row::{Outcome, Status};
 use super::task::Task;
-use crate::error::{Error, Result};
 use crate::exit;
 use crate::plan::Iteration;
 use crate::solver::process::{self, Input, Job};
@@ -69,7 +69,7 @@ struct Report {
 /// running anything.
 ///
 /// # Errors
-/// [`Error::Usage`] naming the ladder and `mapf-drive`'s complaint, or that it cannot be
+/// [`BatchError::Usage`] naming the ladder and `mapf-drive`'s complaint, or that it cannot be
 /// run at all.
 pub fn check_drive(env: &Env, ladders: &[super::task::Ladder]) -> Result<()> {
     let drive = env.drive.display().to_string();
@@ -92,19 +92,19 @@ pub fn check_drive(env: &Env, ladders: &[super::task::Ladder]) -> Result<()> {
             memory: None,
         });
         if let Some(signal) = crate::interrupt::pending() {
-            return Err(Error::Interrupted(signal));
+            return Err(BatchError::Interrupted(signal));
         }
         match finished {
             Err(SolverError::NotFound { .. }) => {
-                return Err(Error::Usage(format!(
+                return Err(BatchError::Usage(format!(
                     "cannot run mapf-drive {drive}: no such program (give --drive FILE)"
                 )))
             }
-            Err(e) => return Err(Error::Usage(format!("cannot run mapf-drive {drive}: {e}"))),
+            Err(e) => return Err(BatchError::Usage(format!("cannot run mapf-drive {drive}: {e}"))),
             Ok(f) if f.exit == Some(Exit::Code(0)) => {}
             Ok(f) => {
                 let flags = if task.key.args.is_empty() { "no extra flags" } else { task.key.args.as_str() };
-                return Err(Error::Usage(format!(
+                return Err(BatchError::Usage(format!(
                     "{}: {drive} refuses {flags:?}: {}",
                     ladder.origin,
                     last_line(&f.stderr_tail)
@@ -118,8 +118,8 @@ pub fn check_drive(env: &Env, ladders: &[super::task::Ladder]) -> Result<()> {
 /// Returns the outcome of `task` run under `env`.
 ///
 /// # Errors
-/// [`Error::Interrupted`] if SIGINT/SIGTERM arrived (the child was killed and its row
-/// is not written); [`Error::Usage`] if `mapf-drive` or `mapf-validate` cannot be
+/// [`BatchError::Interrupted`] if SIGINT/SIGTERM arrived (the child was killed and its row
+/// is not written); [`BatchError::Usage`] if `mapf-drive` or `mapf-validate` cannot be
 /// started at all.
 pub fn run(env: &Env, task: &Task) -> Result<Outcome> {
     let mut args = task.drive_args();
@@ -138,12 +138,12 @@ pub fn run(env: &Env, task: &Task) -> Result<Outcome> {
     });
     let wall = t0.elapsed().as_secs_f64();
     if let Some(signal) = crate::interrupt::pending() {
-        return Err(Error::Interrupted(signal));
+        return Err(BatchError::Interrupted(signal));
     }
     let finished = match finished {
         Ok(f) => f,
         Err(SolverError::NotFound { .. }) => {
-            return Err(Error::Usage(format!(
+            return Err(BatchError::Usage(format!(
                 "cannot run mapf-drive {drive}: no such program (give --drive FILE)"
             )))
         }
@@ -266,7 +266,7 @@ fn check_plan(env: &Env, task: &Task, json: &str, out: &mut Outcome) -> Result<(
         memory: None,
     });
     if let Some(signal) = crate::interrupt::pending() {
-        return Err(Error::Interrupted(signal));
+        return Err(BatchError::Interrupted(signal));
     }
     match checked {
         Ok(f) if f.exit == Some(Exit::Code(0)) => {}
@@ -275,7 +275,7 @@ fn check_plan(env: &Env, task: &Task, json: &str, out: &mut Outcome) -> Result<(
             out.message =
                 format!("mapf-validate: {} {}", f.stdout.trim(), f.stderr_tail.trim()).trim_end().to_owned();
         }
-        Err(e) => return Err(Error::Usage(format!("cannot run mapf-validate: {e}"))),
+        Err(e) => return Err(BatchError::Usage(format!("cannot run mapf-validate: {e}"))),
     }
     if let Some(plans) = &env.plans {
         plans.write(task, json)?;

@@ -8,9 +8,10 @@
 //! kept once; with different answers (two runs of one row) the first file's is kept and
 //! a note says so.
 
+use super::error::{BatchError, Result};
+use super::results;
 use super::row::{Row, Status};
 use super::task::{Key, Ladder};
-use super::{results, BatchError};
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -132,11 +133,7 @@ pub fn merge(files: Vec<(String, Vec<Row>)>, expected: Option<&[Ladder]>) -> Res
 /// # Errors
 /// [`BatchError::Contradictions`] (nothing is written), a file that cannot be read or is
 /// not a results file, or a write error.
-pub fn merge_files(
-    paths: &[PathBuf],
-    expected: Option<&[Ladder]>,
-    output: Option<&Path>,
-) -> crate::error::Result<Merged> {
+pub fn merge_files(paths: &[PathBuf], expected: Option<&[Ladder]>, output: Option<&Path>) -> Result<Merged> {
     let inputs: Vec<&Path> = paths.iter().map(PathBuf::as_path).collect();
     let out = crate::output::Output::open(output, &inputs)?;
     // A batch still running into the output holds its lock: replacing the file would
@@ -144,7 +141,7 @@ pub fn merge_files(
     let _lock = match output.filter(|p| std::fs::metadata(p).is_ok_and(|m| m.is_file())) {
         Some(p) => {
             let name = p.display().to_string();
-            let file = std::fs::File::open(p).map_err(|e| crate::Error::io(name.clone(), e))?;
+            let file = std::fs::File::open(p).map_err(|e| BatchError::io(name.clone(), e))?;
             Some(crate::lock::Lock::try_exclusive(file, p)?.ok_or(BatchError::Locked { path: name })?)
         }
         None => None,
@@ -156,7 +153,7 @@ pub fn merge_files(
         // An empty file has no header: it is no results file (a shard that never
         // started), not one with no rows.
         if std::fs::metadata(path).is_ok_and(|m| m.is_file() && m.len() == 0) {
-            return Err(crate::Error::Input(crate::instance::InputError::file(
+            return Err(BatchError::Input(crate::instance::InputError::file(
                 &name,
                 crate::instance::InputErrorKind::Message(format!(
                     "empty: not a mapf-batch results file (no header line {:?})",

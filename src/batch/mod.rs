@@ -16,6 +16,7 @@
 
 pub mod child;
 pub mod csvline;
+mod error;
 pub mod list;
 pub mod merge;
 pub mod plans;
@@ -24,42 +25,16 @@ pub mod row;
 pub mod task;
 
 pub use child::Env;
+pub use error::{BatchError, Result};
 pub use list::{ListError, ListErrorKind, Source};
 pub use plans::Plans;
 pub use row::{Outcome, Row, Status};
 pub use task::{Key, Ladder, Spec, Task, TaskError};
 
-use crate::error::{Error, Result};
 use std::collections::HashMap;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Mutex;
-
-/// What can stop a batch besides bad input, I/O and signals.
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum BatchError {
-    /// Another run holds the results file's lock.
-    #[error(
-        "{path}: in use by another mapf-batch run (locked); wait for it to end, or give each run its own -o and join the files with mapf-batch merge"
-    )]
-    Locked {
-        /// The results file.
-        path: String,
-    },
-    /// Rows of the files to merge contradict each other.
-    #[error("the rows contradict each other (nothing written):\n  {}", .0.join("\n  "))]
-    Contradictions(Vec<String>),
-    /// A list (or `--scen` flags) that cannot be run, refused before anything runs.
-    #[error(transparent)]
-    List(#[from] ListError),
-}
-
-impl From<ListError> for Error {
-    fn from(e: ListError) -> Error {
-        Error::Batch(BatchError::List(e))
-    }
-}
 
 /// How a batch runs.
 #[derive(Debug, Clone)]
@@ -219,7 +194,7 @@ fn units(ladders: &[Ladder]) -> Vec<(&Ladder, &[Task])> {
 ///
 /// # Errors
 /// The first error of `on_row` (the running children are then killed and their rows
-/// dropped), [`Error::Interrupted`] on SIGINT/SIGTERM, or a `mapf-drive` that cannot
+/// dropped), [`BatchError::Interrupted`] on SIGINT/SIGTERM, or a `mapf-drive` that cannot
 /// be started.
 pub fn run(
     ladders: &[Ladder],
@@ -230,8 +205,8 @@ pub fn run(
     let units = units(ladders);
     let next = AtomicUsize::new(0);
     let stop = AtomicBool::new(false);
-    let shared = Mutex::new((on_row, Summary::default(), None::<Error>));
-    let fail = |e: Error| {
+    let shared = Mutex::new((on_row, Summary::default(), None::<BatchError>));
+    let fail = |e: BatchError| {
         stop.store(true, Ordering::SeqCst);
         options.env.cancel.raise();
         let mut g = shared.lock().unwrap_or_else(std::sync::PoisonError::into_inner);

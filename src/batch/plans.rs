@@ -7,9 +7,9 @@
 //! is written), or keep plans of rows read back from a results file (only their columns
 //! are stored).
 
+use super::error::{BatchError, Result};
 use super::row::Outcome;
 use super::task::{Ladder, Task};
-use crate::error::{Error, Result};
 use crate::instance::Instance;
 use crate::plan::{self, tracker, Format, OutputFormat, Plan};
 use std::collections::BTreeSet;
@@ -30,8 +30,8 @@ impl Plans {
     /// `<map>-<even|random>-<N>.scen`), so a batch is refused before anything runs.
     ///
     /// # Errors
-    /// [`Error::PlanWrite`] naming the first scen file the format cannot name,
-    /// [`Error::Input`] if its instance does not load, [`Error::Io`] for the folder.
+    /// [`BatchError::PlanWrite`] naming the first scen file the format cannot name,
+    /// [`BatchError::Input`] if its instance does not load, [`BatchError::Io`] for the folder.
     pub fn prepare(&self, ladders: &[Ladder]) -> Result<()> {
         let mut seen = BTreeSet::new();
         // Two rows must never write one file: same-named scens in two folders would.
@@ -42,7 +42,7 @@ impl Plans {
             }
             if let Some(other) = files.insert(self.path(task), task) {
                 if other.key != task.key {
-                    return Err(Error::Usage(format!(
+                    return Err(BatchError::Usage(format!(
                         "--plans: the rows {} and {} would both write {}: give their scen files distinct names",
                         other.key,
                         task.key,
@@ -52,9 +52,9 @@ impl Plans {
             }
         }
         if std::fs::metadata(&self.dir).is_ok_and(|m| !m.is_dir()) {
-            return Err(Error::Usage(format!("--plans {}: a file, not a folder", self.dir.display())));
+            return Err(BatchError::Usage(format!("--plans {}: a file, not a folder", self.dir.display())));
         }
-        std::fs::create_dir_all(&self.dir).map_err(|e| Error::io(self.dir.display().to_string(), e))
+        std::fs::create_dir_all(&self.dir).map_err(|e| BatchError::io(self.dir.display().to_string(), e))
     }
 
     /// Returns the file `task`'s plan is written to: `DIR/STEM.EXT` ([`Task::plan_stem`],
@@ -68,7 +68,7 @@ impl Plans {
     /// (a temp file renamed when complete).
     ///
     /// # Errors
-    /// As [`read`] and [`plan::write`], or [`Error::Io`].
+    /// As [`read`] and [`plan::write`], or [`BatchError::Io`].
     pub fn write(&self, task: &Task, json: &str) -> Result<()> {
         let text = match self.format {
             OutputFormat::Json => json.to_owned(),
@@ -85,7 +85,7 @@ impl Plans {
 /// its `mapf-drive` printed.
 ///
 /// # Errors
-/// [`Error::Input`] if the instance does not load or the JSON is not a plan for it.
+/// [`BatchError::Input`] if the instance does not load or the JSON is not a plan for it.
 pub fn read(task: &Task, json: &str) -> Result<(Instance, Plan)> {
     let instance = task.instance()?;
     let file = plan::read(json, "<mapf-drive>", &instance, Format::Json)?.only()?;
@@ -97,7 +97,7 @@ pub fn read(task: &Task, json: &str) -> Result<(Instance, Plan)> {
 /// run printed no plan JSON (it failed, or the row was read back from a file).
 ///
 /// # Errors
-/// As [`read`], and [`Error::PlanWrite`] if the scen file's name is not one the tracker
+/// As [`read`], and [`BatchError::PlanWrite`] if the scen file's name is not one the tracker
 /// knows (`<map>-<even|random>-<N>.scen`).
 pub fn tracker_row(task: &Task, outcome: &Outcome) -> Result<Option<tracker::Row>> {
     let Some(json) = &outcome.plan else { return Ok(None) };

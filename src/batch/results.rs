@@ -13,9 +13,8 @@
 //! - An output that is not a regular file (`/dev/stdout`, a FIFO, `/dev/full`) is only
 //!   written to: no lock, no resume.
 
+use super::error::{BatchError, Result};
 use super::row::{Row, HEADER};
-use super::BatchError;
-use crate::error::{Error, Result};
 use crate::instance::{InputError, InputErrorKind};
 use crate::lock::Lock;
 use std::fs::{File, OpenOptions};
@@ -48,11 +47,11 @@ impl Results {
     /// already holds.
     ///
     /// # Errors
-    /// [`BatchError::Locked`] if another run holds it, [`Error::Input`] for a file that
-    /// is not a results file or a line that is not a row, [`Error::Io`] otherwise.
+    /// [`BatchError::Locked`] if another run holds it, [`BatchError::Input`] for a file that
+    /// is not a results file or a line that is not a row, [`BatchError::Io`] otherwise.
     pub fn open(path: &Path) -> Result<(Results, Resumed)> {
         let name = path.display().to_string();
-        let io = |e| Error::io(name.clone(), e);
+        let io = |e| BatchError::io(name.clone(), e);
         if std::fs::metadata(path).is_ok_and(|m| !m.is_file()) {
             let file = OpenOptions::new().write(true).open(path).map_err(io)?;
             let mut results = Results { file: Sink::Stream(file), name, len: 0 };
@@ -80,7 +79,7 @@ impl Results {
     /// Appends `row` as one whole line and flushes it to disk.
     ///
     /// # Errors
-    /// [`Error::Io`] naming the file; the rows written before are kept whole.
+    /// [`BatchError::Io`] naming the file; the rows written before are kept whole.
     pub fn append(&mut self, row: &Row) -> Result<()> {
         self.write_line(&row.to_line())
     }
@@ -99,7 +98,7 @@ impl Results {
                 // open drops it as a torn line.
                 let _ = lock.file().set_len(self.len);
             }
-            return Err(Error::io(self.name.clone(), e));
+            return Err(BatchError::io(self.name.clone(), e));
         }
         self.len += bytes.len() as u64;
         Ok(())
@@ -120,7 +119,7 @@ pub fn text(rows: &[Row]) -> String {
 /// Returns the rows of a results file's text (the header first); `name` names it.
 ///
 /// # Errors
-/// [`Error::Input`] at the line for a wrong header or a line that is not a row.
+/// [`BatchError::Input`] at the line for a wrong header or a line that is not a row.
 pub fn parse(text: &str, name: &str) -> Result<Vec<Row>> {
     // A UTF-8 byte-order mark (some Windows editors write one) is not part of the text.
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
@@ -130,7 +129,7 @@ pub fn parse(text: &str, name: &str) -> Result<Vec<Row>> {
         Some((_, h)) if h.trim_end_matches('\r') == HEADER => {}
         Some((_, h)) => {
             let shown: String = h.chars().take(60).collect();
-            return Err(Error::Input(InputError::at(
+            return Err(BatchError::Input(InputError::at(
                 name,
                 1,
                 InputErrorKind::Message(format!(
@@ -146,10 +145,10 @@ pub fn parse(text: &str, name: &str) -> Result<Vec<Row>> {
 /// (not read as a row).
 ///
 /// # Errors
-/// As [`parse`], and [`Error::Io`] if it cannot be read.
+/// As [`parse`], and [`BatchError::Io`] if it cannot be read.
 pub fn read(path: &Path) -> Result<Resumed> {
     let name = path.display().to_string();
-    let mut bytes = std::fs::read(path).map_err(|e| Error::io(name.clone(), e))?;
+    let mut bytes = std::fs::read(path).map_err(|e| BatchError::io(name.clone(), e))?;
     let torn = cut_torn(&mut bytes);
     Ok(Resumed { rows: parse(&utf8(bytes, &name)?, &name)?, torn })
 }
@@ -163,6 +162,7 @@ fn cut_torn(text: &mut Vec<u8>) -> Option<usize> {
 }
 
 fn utf8(bytes: Vec<u8>, name: &str) -> Result<String> {
-    String::from_utf8(bytes)
-        .map_err(|_| Error::Input(InputError::file(name, InputErrorKind::Message("not UTF-8 text".into()))))
+    String::from_utf8(bytes).map_err(|_| {
+        BatchError::Input(InputError::file(name, InputErrorKind::Message("not UTF-8 text".into())))
+    })
 }
