@@ -3,13 +3,14 @@
 //! [`crate::exit`]).
 //!
 //! The library modules below own their errors ([`crate::search::Error`],
-//! [`BatchError`], [`SolverError`], [`InputError`], ...) and know
+//! [`BatchError`], [`ExportError`], [`SolverError`], [`InputError`], ...) and know
 //! nothing of this one; the `From` impls here sort each into its kind, keeping the
 //! module's message. Only the command-line layer ([`crate::cli`] and the binaries)
 //! uses it.
 
 use crate::batch::BatchError;
 use crate::exit;
+use crate::export::ExportError;
 use crate::instance::InputError;
 use crate::lock::LockError;
 use crate::search;
@@ -139,6 +140,17 @@ impl From<crate::batch::ListError> for Error {
     }
 }
 
+impl From<ExportError> for Error {
+    fn from(e: ExportError) -> Error {
+        match e {
+            ExportError::Io { path, source } => Error::Io { path, source },
+            ExportError::Options(message) => Error::Usage(message),
+            ExportError::Manifest(e) => Error::Input(e),
+            ExportError::Lock(e) => Error::from(e),
+        }
+    }
+}
+
 impl Error {
     /// Returns the exit code for this error (the table of [`crate::exit`]).
     #[must_use]
@@ -229,5 +241,12 @@ mod tests {
         // Built by hand rather than by `From`, the kinds `From` sorts out keep their code.
         let by_hand = Error::Batch(Box::new(BatchError::Interrupted(libc::SIGINT)));
         assert_eq!(by_hand.exit_code(), exit::SIGINT);
+    }
+
+    #[test]
+    fn export_errors_keep_their_message_and_code() {
+        assert_eq!(code(ExportError::Options("--export-xz-level".into())), exit::ERROR);
+        assert_eq!(code(ExportError::io("out", io::Error::other("full"))), exit::ERROR);
+        assert_eq!(code(ExportError::Lock(LockError::Interrupted(libc::SIGINT))), exit::SIGINT);
     }
 }

@@ -2,8 +2,8 @@
 //! `manifest.json` (read back and merged by every run) and `manifest.csv` (the same
 //! rows, for spreadsheets and benchmark databases). docs/export.md lists the columns.
 
+use super::error::{ExportError, Result};
 use super::write_atomic;
-use crate::error::{Error, Result};
 use crate::instance::{InputError, InputErrorKind};
 use crate::plan;
 use serde::{Deserialize, Serialize};
@@ -101,17 +101,17 @@ impl Manifest {
     /// Returns the manifest of `dir`, empty if it has none.
     ///
     /// # Errors
-    /// [`Error::Io`] if it cannot be read, [`Error::Input`] if it is not a manifest.
+    /// [`ExportError::Io`] if it cannot be read, [`ExportError::Manifest`] if it is not a manifest.
     pub fn read(dir: &Path) -> Result<Manifest> {
         let path = dir.join(JSON);
         let name = path.display().to_string();
         let text = match std::fs::read_to_string(&path) {
             Ok(text) => text,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Manifest::default()),
-            Err(e) => return Err(Error::io(name, e)),
+            Err(e) => return Err(ExportError::io(name, e)),
         };
         serde_json::from_str(&text).map_err(|e| {
-            Error::Input(InputError {
+            ExportError::Manifest(InputError {
                 path: name,
                 line: Some(e.line()),
                 column: Some(e.column()),
@@ -134,7 +134,7 @@ impl Manifest {
     /// Writes `manifest.json` and `manifest.csv` into `dir`, each through a temp file.
     ///
     /// # Errors
-    /// [`Error::Io`] naming the file.
+    /// [`ExportError::Io`] naming the file.
     pub fn write(&mut self, dir: &Path) -> Result<()> {
         self.generator = crate::header::GENERATOR.to_owned();
         self.hash = HASH_DEFINITION.to_owned();

@@ -26,14 +26,15 @@
 //! status is unknown (the solver timed out) is not exported.
 
 pub mod describe;
+mod error;
 pub mod hash;
 pub mod manifest;
 
+pub use error::{ExportError, Result};
 pub use manifest::{Entry, Manifest};
 
 use crate::algorithm::{Algorithm, Eps};
 use crate::cnf::Cnf;
-use crate::error::{Error, Result};
 use crate::header;
 use crate::instance::{Instance, Origin};
 use crate::plan;
@@ -161,7 +162,7 @@ struct Job {
 /// that the loop's solve times do not include the export.
 struct Writer {
     jobs: mpsc::Sender<Job>,
-    done: thread::JoinHandle<(Vec<Entry>, Option<Error>)>,
+    done: thread::JoinHandle<(Vec<Entry>, Option<ExportError>)>,
 }
 
 impl Writer {
@@ -177,7 +178,7 @@ impl Writer {
                         entries.push(job.entry);
                     }
                     // The first failure ends the export; the rest of the queue is dropped.
-                    Err(e) => return (entries, Some(Error::io(job.path.display().to_string(), e))),
+                    Err(e) => return (entries, Some(ExportError::io(job.path.display().to_string(), e))),
                 }
             }
             (entries, None)
@@ -186,10 +187,13 @@ impl Writer {
     }
 
     /// Waits for every queued formula; returns the entries written and the first error.
-    fn join(self) -> (Vec<Entry>, Option<Error>) {
+    fn join(self) -> (Vec<Entry>, Option<ExportError>) {
         drop(self.jobs);
         self.done.join().unwrap_or_else(|_| {
-            (Vec::new(), Some(Error::io("export", io::Error::other("the export writer thread panicked"))))
+            (
+                Vec::new(),
+                Some(ExportError::io("export", io::Error::other("the export writer thread panicked"))),
+            )
         })
     }
 }
@@ -258,25 +262,25 @@ impl<I: Inner> Exporter<I> {
     /// nothing.
     ///
     /// # Errors
-    /// [`Error::Io`] if the directory cannot be created; [`Error::Usage`] for an xz
+    /// [`ExportError::Io`] if the directory cannot be created; [`ExportError::Options`] for an xz
     /// level above 9 or an empty hardness window.
     pub fn new(inner: I, options: Option<Options>, family: Family) -> Result<Exporter<I>> {
         if let Some(options) = &options {
             if options.xz_level > 9 {
-                return Err(Error::Usage(format!(
+                return Err(ExportError::Options(format!(
                     "--export-xz-level must be 0..=9, not {}",
                     options.xz_level
                 )));
             }
             if let (Some(lo), Some(hi)) = (options.min_seconds, options.max_seconds) {
                 if lo > hi {
-                    return Err(Error::Usage(format!(
+                    return Err(ExportError::Options(format!(
                         "--export-min-seconds {lo} is above --export-max-seconds {hi}: nothing could be exported"
                     )));
                 }
             }
             std::fs::create_dir_all(&options.dir)
-                .map_err(|e| Error::io(options.dir.display().to_string(), e))?;
+                .map_err(|e| ExportError::io(options.dir.display().to_string(), e))?;
         }
         let solver = inner.solver().name();
         let state = options.map(|options| {
@@ -305,7 +309,7 @@ impl<I: Inner> Exporter<I> {
     ///
     /// # Errors
     /// The first error writing a formula (the manifest then keeps the entries written
-    /// before it), or [`Error::Io`] / [`Error::Input`] for the manifest.
+    /// before it), or [`ExportError::Io`] / [`ExportError::Manifest`] for the manifest.
     pub fn finish(
         self,
         found: Option<u64>,
@@ -333,7 +337,7 @@ impl<I: Inner> Exporter<I> {
         }
         // Another run may be merging into the same folder: read, merge and write under
         // the folder's lock, so neither loses the other's entries.
-        let folder = std::fs::File::open(&dir).map_err(|e| Error::io(dir.display().to_string(), e))?;
+        let folder = std::fs::File::open(&dir).map_err(|e| ExportError::io(dir.display().to_string(), e))?;
         let _lock = crate::lock::Lock::wait(folder, &dir, || on_wait(&dir))?;
         let mut manifest = Manifest::read(&dir)?;
         manifest.merge(entries.clone());
@@ -489,11 +493,11 @@ pub fn write_xz(path: &Path, cnf: &Cnf, comments: &[String], level: u32) -> io::
 /// Writes `bytes` to `path` through a temp file beside it, renamed when complete.
 ///
 /// # Errors
-/// [`Error::Io`] naming `path`.
+/// [`ExportError::Io`] naming `path`.
 pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let name = path.display().to_string();
     let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let fail = |e: io::Error| Error::io(name.clone(), e);
+    let fail = |e: io::Error| ExportError::io(name.clone(), e);
     let mut tmp =
         tempfile::Builder::new().prefix(".mapf-sat-").suffix(".tmp").tempfile_in(dir).map_err(fail)?;
     tmp.write_all(bytes).map_err(fail)?;
