@@ -6,7 +6,8 @@
 use clap::{Args, Parser, Subcommand};
 use mapf_sat::batch::{self, list, merge, Env, Event, Ladder, Options, Plans, Source, Spec};
 use mapf_sat::cli;
-use mapf_sat::error::{exit, Error, Result};
+use mapf_sat::error::{Error, Result};
+use mapf_sat::exit;
 use mapf_sat::plan::OutputFormat;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -200,7 +201,7 @@ fn run(args: &RunArgs) -> Result<u8> {
         }
         Event::Row { done, row } => mapf_sat::diag!("[{done}] {}", batch::progress_line(row)),
     });
-    let summary = match summary {
+    let summary = match summary.map_err(Error::from) {
         Err(Error::Interrupted(signal)) => {
             mapf_sat::diag!(
                 "mapf-batch: interrupted by {}: the rows written are kept in {name}, the ones in flight dropped; run the same command again to go on",

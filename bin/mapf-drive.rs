@@ -6,7 +6,8 @@ use clap::Parser;
 use mapf_sat::algorithm::Algorithm;
 use mapf_sat::certify::{self, Certifier};
 use mapf_sat::cli::{self, FormulaArgs, InstanceArgs, OutputArgs, PlanFormatArgs};
-use mapf_sat::error::{exit, Result};
+use mapf_sat::error::Result;
+use mapf_sat::exit;
 use mapf_sat::export::{Exporter, Family};
 use mapf_sat::plan::{self, Claims, Iteration, Meta, Plan, Status};
 use mapf_sat::search::{self, progress, Config, Engine, Event, Guarantee, Proof, Techniques};
@@ -246,7 +247,7 @@ fn run(args: &Args) -> Result<u8> {
     let mut outcome = match searched {
         Ok(outcome) => outcome,
         // A limit still reports what was proved (and the best plan, if any), then exits 4.
-        Err(mapf_sat::Error::Stopped(mut partial)) => {
+        Err(search::Error::Stopped(mut partial)) => {
             // A signal stopped the search: what it found is still written (a second
             // signal stops that), and the exit code is still the signal's.
             mapf_sat::interrupt::clear();
@@ -286,7 +287,7 @@ fn run(args: &Args) -> Result<u8> {
                     );
                 }
             }
-            return Err(e);
+            return Err(e.into());
         }
     };
     let exported = exported?;

@@ -1,41 +1,20 @@
-//! The crate's error type and the one exit-code table all the binaries share.
+//! The top-level error: everything that can stop a mapf-sat command, and the one place
+//! that maps an error to its exit code ([`Error::exit_code`], the codes named in
+//! [`crate::exit`]).
 //!
-//! | code | meaning |
-//! |---:|---|
-//! | 0 | done: formula written, plan found, plan valid, picture drawn |
-//! | 1 | a definite no: the plan is invalid, or the instance provably has no plan; `mapf-batch`: a plan was invalid; `mapf-batch merge`: rows contradict each other or are missing |
-//! | 2 | usage error, bad input file, I/O error |
-//! | 3 | the SAT solver failed: crashed, was killed, printed garbage or a wrong model |
-//! | 4 | a limit was reached (time, iterations, formula size) before an answer |
-//! | 5 | `--certify`: the plan is written, but its lower bound is not certified |
-//! | 129 / 130 / 143 | interrupted by SIGHUP / SIGINT / SIGTERM |
-//!
-//! A broken pipe on stdout is not an error: the reader has all it wanted, exit 0.
+//! The library modules below own their errors ([`crate::search::Error`],
+//! [`BatchError`], [`ExportError`], [`SolverError`], [`InputError`], ...) and know
+//! nothing of this one; the `From` impls here sort each into its kind, keeping the
+//! module's message. Only the command-line layer ([`crate::cli`] and the binaries)
+//! uses it.
 
+use crate::batch::BatchError;
+use crate::exit;
+use crate::export::ExportError;
 use crate::instance::InputError;
+use crate::lock::LockError;
+use crate::search;
 use crate::solver::SolverError;
-
-/// Exit codes, named once (see the module table).
-pub mod exit {
-    /// Done.
-    pub const OK: u8 = 0;
-    /// A definite no: invalid plan, or no plan exists.
-    pub const NO: u8 = 1;
-    /// Usage, input or I/O error.
-    pub const ERROR: u8 = 2;
-    /// The SAT solver failed.
-    pub const SOLVER: u8 = 3;
-    /// A limit was reached before an answer.
-    pub const LIMIT: u8 = 4;
-    /// A certified bound was asked for and not every refutation checked.
-    pub const NOT_CERTIFIED: u8 = 5;
-    /// Interrupted by SIGINT.
-    pub const SIGINT: u8 = 130;
-    /// Interrupted by SIGTERM.
-    pub const SIGTERM: u8 = 143;
-    /// Interrupted by SIGHUP.
-    pub const SIGHUP: u8 = 129;
-}
 
 /// Everything that can stop a mapf-sat command.
 #[derive(Debug, thiserror::Error)]
@@ -69,7 +48,7 @@ pub enum Error {
     Limit(String),
     /// A search stopped at a limit; what it had proved and found by then.
     #[error("limit reached: {}; lower bound {} proven", .0.reason, .0.lower_bound)]
-    Stopped(Box<crate::search::Partial>),
+    Stopped(Box<search::Partial>),
     /// SIGINT or SIGTERM arrived; the work was stopped and cleaned up.
     #[error("interrupted by {}", crate::interrupt::name(*.0))]
     Interrupted(i32),
@@ -86,9 +65,9 @@ pub enum Error {
     #[error(transparent)]
     Checker(#[from] crate::certify::CheckError),
     /// A batch's list cannot be run, its results file is locked, or the files to merge
-    /// contradict each other.
+    /// contradict each other (the rest of [`BatchError`] is sorted into the kinds above).
     #[error(transparent)]
-    Batch(#[from] crate::batch::BatchError),
+    Batch(Box<BatchError>),
 }
 
 impl From<crate::encode::EncodeError> for Error {
@@ -106,11 +85,11 @@ impl From<crate::distances::Unreachable> for Error {
     }
 }
 
-impl From<crate::lock::LockError> for Error {
-    fn from(e: crate::lock::LockError) -> Error {
+impl From<LockError> for Error {
+    fn from(e: LockError) -> Error {
         match e {
-            crate::lock::LockError::Io { path, source } => Error::Io { path, source },
-            crate::lock::LockError::Interrupted(signal) => Error::Interrupted(signal),
+            LockError::Io { path, source } => Error::Io { path, source },
+            LockError::Interrupted(signal) => Error::Interrupted(signal),
         }
     }
 }
@@ -124,8 +103,56 @@ impl From<crate::output::OutputError> for Error {
     }
 }
 
+impl From<search::Error> for Error {
+    fn from(e: search::Error) -> Error {
+        match e {
+            search::Error::Limit(reason) => Error::Limit(reason),
+            search::Error::Stopped(partial) => Error::Stopped(partial),
+            search::Error::Interrupted(signal) => Error::Interrupted(signal),
+            search::Error::Unsolvable(reason) => Error::Unsolvable(reason),
+            search::Error::Solver(e) => Error::Solver(e),
+            search::Error::Decode(e) => Error::Decode(e),
+            search::Error::Encode(e) => Error::from(e),
+        }
+    }
+}
+
+impl From<BatchError> for Error {
+    fn from(e: BatchError) -> Error {
+        match e {
+            BatchError::Usage(message) => Error::Usage(message),
+            BatchError::Input(e) => Error::Input(e),
+            BatchError::Io { path, source } => Error::Io { path, source },
+            BatchError::PlanWrite(e) => Error::PlanWrite(e),
+            BatchError::Lock(e) => Error::from(e),
+            BatchError::Output(e) => Error::from(e),
+            BatchError::Interrupted(signal) => Error::Interrupted(signal),
+            own @ (BatchError::Locked { .. } | BatchError::Contradictions(_) | BatchError::List(_)) => {
+                Error::Batch(Box::new(own))
+            }
+        }
+    }
+}
+
+impl From<crate::batch::ListError> for Error {
+    fn from(e: crate::batch::ListError) -> Error {
+        Error::Batch(Box::new(BatchError::List(e)))
+    }
+}
+
+impl From<ExportError> for Error {
+    fn from(e: ExportError) -> Error {
+        match e {
+            ExportError::Io { path, source } => Error::Io { path, source },
+            ExportError::Options(message) => Error::Usage(message),
+            ExportError::Manifest(e) => Error::Input(e),
+            ExportError::Lock(e) => Error::from(e),
+        }
+    }
+}
+
 impl Error {
-    /// Returns the exit code for this error (see the module table).
+    /// Returns the exit code for this error (the table of [`crate::exit`]).
     #[must_use]
     pub fn exit_code(&self) -> u8 {
         match self {
@@ -135,19 +162,22 @@ impl Error {
             | Error::Io { .. }
             | Error::Usage(_)
             | Error::Checker(_) => exit::ERROR,
-            Error::Batch(crate::batch::BatchError::Locked { .. } | crate::batch::BatchError::List(_)) => {
-                exit::ERROR
-            }
-            Error::Batch(crate::batch::BatchError::Contradictions(_)) => exit::NO,
+            Error::Batch(e) => match **e {
+                BatchError::Contradictions(_) => exit::NO,
+                BatchError::Interrupted(signal) | BatchError::Lock(LockError::Interrupted(signal)) => {
+                    exit::signal(signal)
+                }
+                // A locked results file, a list that cannot be run (and the input, I/O
+                // and usage errors, which `From` sorts into their own kinds).
+                _ => exit::ERROR,
+            },
             Error::Unsolvable(_) | Error::InvalidPlan(_) => exit::NO,
             Error::Stopped(partial) if partial.signal.is_some() => {
-                u8::try_from(128 + partial.signal.unwrap_or_default()).unwrap_or(exit::ERROR)
+                exit::signal(partial.signal.unwrap_or_default())
             }
             Error::Limit(_) | Error::Stopped(_) => exit::LIMIT,
-            Error::Interrupted(signal) => u8::try_from(128 + signal).unwrap_or(exit::ERROR),
-            Error::Solver(SolverError::Interrupted { signal, .. }) => {
-                u8::try_from(128 + signal).unwrap_or(exit::ERROR)
-            }
+            Error::Interrupted(signal) => exit::signal(*signal),
+            Error::Solver(SolverError::Interrupted { signal, .. }) => exit::signal(*signal),
             Error::Decode(_) => exit::SOLVER,
             Error::Solver(e) if e.is_limit() => exit::LIMIT,
             Error::Solver(_) => exit::SOLVER,
@@ -168,3 +198,55 @@ impl Error {
 
 /// The crate's result type.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::instance::InputErrorKind;
+    use std::io;
+
+    /// Returns the exit code of a module's error, checking that the top layer prints
+    /// its message unchanged.
+    fn code(e: impl Into<Error> + std::fmt::Display) -> u8 {
+        let message = e.to_string();
+        let e: Error = e.into();
+        assert_eq!(e.to_string(), message);
+        e.exit_code()
+    }
+
+    #[test]
+    fn search_errors_keep_their_message_and_code() {
+        assert_eq!(code(search::Error::Limit("time".into())), exit::LIMIT);
+        assert_eq!(code(search::Error::Interrupted(libc::SIGINT)), exit::SIGINT);
+        assert_eq!(code(search::Error::Unsolvable("agent 0".into())), exit::NO);
+        assert_eq!(code(search::Error::Solver(SolverError::EmptySpec)), exit::SOLVER);
+        let short = crate::encode::EncodeError::HorizonTooShort { mu: 1, agent: 0, distance: 2, mu0: 2 };
+        assert_eq!(code(search::Error::from(short)), exit::ERROR);
+        let large = crate::encode::EncodeError::TooLarge { delta: 0, estimate: 9, nodes: 3, max: 1 };
+        assert!(matches!(search::Error::from(large.clone()), search::Error::Limit(_)));
+        assert_eq!(code(search::Error::from(large)), exit::LIMIT);
+    }
+
+    #[test]
+    fn batch_errors_keep_their_message_and_code() {
+        assert_eq!(code(BatchError::Locked { path: "r.csv".into() }), exit::ERROR);
+        assert_eq!(code(BatchError::Contradictions(vec!["a".into()])), exit::NO);
+        assert_eq!(code(BatchError::Usage("--plans".into())), exit::ERROR);
+        let input = InputError::file("r.csv", InputErrorKind::Message("not UTF-8 text".into()));
+        assert_eq!(code(BatchError::Input(input)), exit::ERROR);
+        assert_eq!(code(BatchError::Interrupted(libc::SIGTERM)), exit::SIGTERM);
+        assert_eq!(code(BatchError::Lock(LockError::Interrupted(libc::SIGHUP))), exit::SIGHUP);
+        let pipe = BatchError::io("<stdout>", io::Error::from(io::ErrorKind::BrokenPipe));
+        assert!(Error::from(pipe).is_broken_pipe());
+        // Built by hand rather than by `From`, the kinds `From` sorts out keep their code.
+        let by_hand = Error::Batch(Box::new(BatchError::Interrupted(libc::SIGINT)));
+        assert_eq!(by_hand.exit_code(), exit::SIGINT);
+    }
+
+    #[test]
+    fn export_errors_keep_their_message_and_code() {
+        assert_eq!(code(ExportError::Options("--export-xz-level".into())), exit::ERROR);
+        assert_eq!(code(ExportError::io("out", io::Error::other("full"))), exit::ERROR);
+        assert_eq!(code(ExportError::Lock(LockError::Interrupted(libc::SIGINT))), exit::SIGINT);
+    }
+}

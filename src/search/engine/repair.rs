@@ -20,13 +20,13 @@ use super::sipp;
 use super::{formula, Context};
 use crate::algorithm::Algorithm;
 use crate::distances::Distances;
-use crate::error::{Error, Result};
 use crate::graph::Vertex;
 use crate::instance::Instance;
 use crate::model::Model;
 use crate::plan::path_cost;
 use crate::search::incumbent::Incumbent;
 use crate::search::Config;
+use crate::search::{Error, Result};
 use crate::solver::{Cancel, SolverError};
 use std::time::{Duration, Instant};
 
