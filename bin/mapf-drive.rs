@@ -325,22 +325,22 @@ fn run(args: &Args) -> Result<u8> {
 
 /// Returns `searched` with a stop by the memory watch (`--memory mib`) as a limit, not
 /// a signal: exit 4, and the limit result names the flag.
-fn memory_is_a_limit(searched: Result<search::Outcome>, mib: u64) -> Result<search::Outcome> {
+fn memory_is_a_limit(searched: search::Result<search::Outcome>, mib: u64) -> search::Result<search::Outcome> {
     use mapf_sat::interrupt::MEMORY;
     let reason = || format!("memory limit reached (--memory {mib} MiB)");
     match searched {
-        Err(mapf_sat::Error::Stopped(mut partial)) if partial.signal == Some(MEMORY) => {
+        Err(search::Error::Stopped(mut partial)) if partial.signal == Some(MEMORY) => {
             mapf_sat::interrupt::clear();
             partial.signal = None;
             partial.reason = reason();
-            Err(mapf_sat::Error::Stopped(partial))
+            Err(search::Error::Stopped(partial))
         }
         Err(
-            mapf_sat::Error::Interrupted(MEMORY)
-            | mapf_sat::Error::Solver(mapf_sat::SolverError::Interrupted { signal: MEMORY, .. }),
+            search::Error::Interrupted(MEMORY)
+            | search::Error::Solver(mapf_sat::SolverError::Interrupted { signal: MEMORY, .. }),
         ) => {
             mapf_sat::interrupt::clear();
-            Err(mapf_sat::Error::Limit(reason()))
+            Err(search::Error::Limit(reason()))
         }
         other => other,
     }
