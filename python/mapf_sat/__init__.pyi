@@ -103,11 +103,13 @@ def solve(
     *,
     max_delta: Optional[int] = None,
     anytime: bool = False,
+    planner: bool = True,
 ) -> Result:
     """Runs the MDD-SAT search. The GIL is released; Ctrl-C raises KeyboardInterrupt
     within a second; a timeout gives a "limit" result with the best plan found (if
     any) and the proven lower bound. anytime: keep improving the plan until the
-    timeout or a proven optimum. Raises ValueError for unknown
+    timeout or a proven optimum. planner=False: the SAT search alone, the same
+    answer every run. Raises ValueError for unknown
     keyword values, SolverError when the solver fails."""
 
 def validate(

@@ -163,12 +163,14 @@ struct Searched {
 /// for the embedded solver, a preset ("kissat", "cadical", ...) or a command line
 /// ({} stands for the formula file). model: "standard" or "pebble". anytime: keep
 /// improving the plan until the timeout or a proven optimum (mapf-drive --anytime).
+/// planner: False runs the SAT search alone, the same answer every run
+/// (mapf-drive --no-planner).
 ///
 /// The GIL is released while the search runs; Ctrl-C stops it within a second and
 /// raises KeyboardInterrupt. Raises ValueError for unknown keyword values, SolverError
 /// when the solver fails.
 #[pyfunction]
-#[pyo3(signature = (instance, algorithm = "optimal", eps = None, timeout = None, solver = None, model = "standard", *, max_delta = None, anytime = false))]
+#[pyo3(signature = (instance, algorithm = "optimal", eps = None, timeout = None, solver = None, model = "standard", *, max_delta = None, anytime = false, planner = true))]
 #[allow(clippy::too_many_arguments)]
 pub fn solve(
     py: Python<'_>,
@@ -180,7 +182,11 @@ pub fn solve(
     model: &str,
     max_delta: Option<u32>,
     anytime: bool,
+    planner: bool,
 ) -> PyResult<SolveResult> {
+    if anytime && !planner {
+        return Err(PyValueError::new_err("anytime=True needs the planner (planner=True)"));
+    }
     let algorithm = choice(
         "algorithm",
         algorithm,
@@ -207,7 +213,7 @@ pub fn solve(
         one_position: false,
         cardinality: None,
         engine: Engine::Default,
-        techniques: Techniques::default(),
+        techniques: Techniques { planner, ..Techniques::default() },
         solver: spec.clone(),
         timeout,
         solver_timeout: None,

@@ -24,12 +24,14 @@ def load(fixtures, map_, scen, agents):
 
 @pytest.mark.parametrize("map_,scen,agents", CASES)
 def test_optimal_costs_equal_the_clis(fixtures, drive, map_, scen, agents):
-    args = [drive, "--map", str(fixtures / map_), "--scen", str(fixtures / scen), "-q"]
+    # The SAT search alone on both sides: with the planner either may prove a
+    # different optimal plan first.
+    args = [drive, "--map", str(fixtures / map_), "--scen", str(fixtures / scen), "-q", "--no-planner"]
     if agents is not None:
         args += ["-k", str(agents)]
     cli = json.loads(subprocess.run(args, check=True, capture_output=True, text=True).stdout)
     inst = load(fixtures, map_, scen, agents)
-    res = mapf_sat.solve(inst)
+    res = mapf_sat.solve(inst, planner=False)
     assert res.status == "solved"
     assert (res.sum_of_costs, res.makespan, res.lower_bound) == (
         cli["sum_of_costs"],
@@ -104,11 +106,16 @@ def test_a_limit_result_from_max_delta(fixtures):
     assert mapf_sat.solve(inst, max_delta=100).status == "solved"
     # Two of these 30 agents need a Delta of 1 (test_stats): max_delta=0 stops short.
     inst = load(fixtures, "random-32-32-10.map", "random-32-32-10-random-1.scen", 30)
-    res = mapf_sat.solve(inst, max_delta=0)
+    res = mapf_sat.solve(inst, max_delta=0, planner=False)
     assert res.status == "limit" and "max-delta" in res.reason
-    # This limit comes within milliseconds, and in about half the runs before the
-    # constructive planner's first plan: a plan is optional here, but valid if present.
-    if res.paths:
+    assert not res.paths
+    # With the planner its plan may even reach the bound first (then it is solved);
+    # a limit's plan, if any, is valid.
+    res = mapf_sat.solve(inst, max_delta=0)
+    assert res.status in ("limit", "solved")
+    if res.status == "solved":
+        assert res.sum_of_costs == res.lower_bound == 720
+    elif res.paths:
         assert_limit_with_plan(inst, res)
     else:
         assert res.sum_of_costs is None and res.lower_bound >= 720
@@ -151,9 +158,17 @@ def test_an_unreachable_goal_is_unsolvable():
         res.to_json()
 
 
+def test_anytime_needs_the_planner():
+    inst = mapf_sat.Instance(["..."], [(0, 0)], [(0, 2)])
+    with pytest.raises(ValueError):
+        mapf_sat.solve(inst, anytime=True, planner=False)
+
+
 def test_stats(fixtures):
-    # Two of these 30 agents need a Delta of 1: one UNSAT and one SAT iteration.
-    res = mapf_sat.solve(load(fixtures, "random-32-32-10.map", "random-32-32-10-random-1.scen", 30))
+    # Two of these 30 agents need a Delta of 1: one UNSAT and one SAT iteration (the
+    # SAT search alone: the planner's plan may reach the bound before the SAT one).
+    inst = load(fixtures, "random-32-32-10.map", "random-32-32-10-random-1.scen", 30)
+    res = mapf_sat.solve(inst, planner=False)
     s = res.stats
     assert s["solver"] == "embedded" and s["seconds"] >= 0
     assert s["xi0"] == 719 and s["mu0"] == 53 and s["guarantee"] == "sum of costs optimal"
