@@ -372,6 +372,11 @@ fn a_malformed_list_is_refused_before_anything_runs() {
             "list.csv:2: extra flags may not set --format",
         ),
         (format!("scen,agents,args\n{},5,-q\n", scen.display()), "list.csv:2: extra flags may not set -q"),
+        // mapf-batch's --memory sets the child's.
+        (
+            format!("scen,agents,args\n{},5,--memory 64\n", scen.display()),
+            "list.csv:2: extra flags may not set --memory",
+        ),
     ];
     for (text, want) in cases {
         let list = dir.path().join("list.csv");

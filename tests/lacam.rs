@@ -236,3 +236,42 @@ fn stop_is_obeyed_and_seeds_reproduce() {
     let b = solve(&instance, &dist, Model::Standard, 5, &|| false);
     assert_eq!(a, b);
 }
+
+#[test]
+fn anytime_plans_on_random_crowded_grids_are_valid_and_above_their_bound() {
+    // The whole incumbent loop (first plan, the replan of every agent by safe-interval
+    // A*, neighbourhood and formula repairs) on grids crowded enough that replans
+    // fail and wait: every plan it returns or stops with is valid and costs at least
+    // the bound proved beside it.
+    let mut rng = Rng(2027);
+    let mut runs = 0;
+    while runs < 40 {
+        let (w, h) = (4 + rng.below(8) as u32, 4 + rng.below(8) as u32);
+        let k = 2 + rng.below(((w * h) / 3) as usize);
+        let blocked = rng.below(20);
+        let Some(instance) = random_grid(&mut rng, w, h, blocked, k) else { continue };
+        let model = if runs % 2 == 0 { Model::Standard } else { Model::Pebble };
+        let config = mapf_sat::search::Config {
+            anytime: true,
+            timeout: Some(Duration::from_millis(300)),
+            jobs: 2,
+            ..crate::engine::config(mapf_sat::algorithm::Algorithm::Optimal, model, Default::default())
+        };
+        let what = format!("{w}x{h} grid, {k} agents, {model:?}: {:?}", instance.agents);
+        let (paths, cost, lower) =
+            match mapf_sat::search::run(&instance, &config, &mut mapf_sat::Embedded::new(), |_| {}) {
+                Ok(o) => (o.paths, o.sum_of_costs, o.lower_bound),
+                Err(mapf_sat::search::Error::Stopped(p)) => match p.best {
+                    Some((paths, cost, _)) => (paths, cost, p.lower_bound),
+                    None => continue,
+                },
+                Err(mapf_sat::search::Error::Unsolvable(_)) => continue,
+                Err(e) => panic!("{what}: {e}"),
+            };
+        let report = mapf_sat::validate::check(&instance, &Plan::new(paths), model)
+            .unwrap_or_else(|v| panic!("{what}: invalid plan: {v}"));
+        assert_eq!(report.sum_of_costs, cost, "{what}");
+        assert!(cost >= lower, "{what}: cost {cost} below its bound {lower}");
+        runs += 1;
+    }
+}

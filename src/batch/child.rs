@@ -125,6 +125,12 @@ pub fn run(env: &Env, task: &Task) -> Result<Outcome> {
     let mut args = task.drive_args();
     let secs = env.timeout.map_or(0.0, |t| t.as_secs_f64());
     args.extend(["--timeout".to_owned(), secs.to_string(), "-q".to_owned()]);
+    // mapf-drive stops itself at 90% of the cap, writing its best plan (it watches its
+    // resident memory); the address-space cap is the backstop for what it cannot see
+    // coming, and alone on small caps, where threads' reserved space exceeds the 10%.
+    if let Some(m) = env.memory {
+        args.extend(["--memory".to_owned(), ((m / 10 * 9) >> 20).max(1).to_string()]);
+    }
     let drive = env.drive.display().to_string();
     let t0 = Instant::now();
     let finished = process::run(&Job {

@@ -136,6 +136,8 @@ const OWN_FLAGS: &[&str] = &[
     "--model",
     "--solver",
     "--timeout",
+    // Set from mapf-batch's --memory.
+    "--memory",
     "-o",
     "--output",
     "--export",

@@ -48,6 +48,9 @@ const RESTART_NODES: usize = 400_000;
 /// How many orders the replan of every agent tries (one try of 1000 agents on
 /// warehouse-20-40-10-2-1 takes about 0.1 s; the ninth succeeded there).
 const RESTARTS: usize = 40;
+/// How long the replan of every agent goes on trying orders (the neighbourhoods then
+/// take over: on a crowded map every order may fail, each after seconds on a large one).
+const RESTART_TIME: Duration = Duration::from_secs(3);
 /// How fast the neighbourhood rules' weights follow their recent gains.
 const REACTION: f64 = 0.1;
 
@@ -169,7 +172,7 @@ impl<'c, 'a> Lns<'c, 'a> {
     /// open map, where longest first makes the short ones wait at their goals for the
     /// long ones to pass (Berlin_1_256, 300 agents: 0.1% above the bound against 9.8%).
     /// An agent that finds no path moves to the front of the order for the next try
-    /// (up to [`RESTARTS`] tries, while `keep_going` says so).
+    /// (up to [`RESTARTS`] tries within [`RESTART_TIME`], while `keep_going` says so).
     fn restart(&mut self, keep_going: &dyn Fn() -> bool) -> bool {
         let dist = self.ctx.dist;
         let mut agents: Vec<usize> = (0..self.paths.len()).collect();
@@ -179,10 +182,11 @@ impl<'c, 'a> Lns<'c, 'a> {
             self.reserved.remove(a, std::slice::from_ref(&self.paths[a]));
         }
         let mut found = Err(0);
+        let began = Instant::now();
         for _ in 0..RESTARTS {
             found = self.by_astar_in_order(&agents, old, RESTART_NODES);
             match found {
-                Err(i) if i < agents.len() && keep_going() => {
+                Err(i) if i < agents.len() && keep_going() && began.elapsed() < RESTART_TIME => {
                     let a = agents.remove(i);
                     agents.insert(0, a);
                 }
