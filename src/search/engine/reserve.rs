@@ -118,7 +118,8 @@ impl Reservations {
             if start > to || start >= end {
                 return;
             }
-            if x.t > start {
+            // [start, x.t - 1], if it reaches `from`.
+            if x.t > start && x.t > from {
                 out.push((start, (x.t - 1).min(end - 1)));
             }
             start = start.max(x.t + 1);
