@@ -16,8 +16,9 @@
 //!   pushed again). A configuration leaves the stack when its tree is exhausted; the tree
 //!   at full depth enumerates every successor, so an empty stack proves that no plan
 //!   exists.
-//! - PIBT moves agents in priority order towards their goals (random ties among equally
-//!   distant candidates); an agent that needs a vertex another agent holds lends it its
+//! - PIBT moves agents in priority order towards their goals, each trying first the next
+//!   vertex of its space-use path (module `scatter`), then the others by distance
+//!   (random ties); an agent that needs a vertex another agent holds lends it its
 //!   priority (inheritance). Priorities grow each step an agent is away from its goal.
 //!   The swap technique of LaCAM2/3 detects two agents that must pass each other in a
 //!   corridor, reverses the first one's preference and pulls the other behind it.
@@ -340,7 +341,7 @@ struct Pibt<'a> {
     next: Vec<Vertex>,
     /// Candidate stack shared by the recursion: (sort key, vertex).
     candidates: Vec<(u64, Vertex)>,
-    /// Per agent, the next vertex its space-use path ([`super::scatter`]) takes from a
+    /// Per agent, the next vertex its space-use path (module `scatter`) takes from a
     /// vertex: tried first.
     prefer: Vec<FxHashMap<Vertex, Vertex>>,
 }

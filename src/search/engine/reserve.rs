@@ -140,3 +140,30 @@ impl Reservations {
         (last, self.parked.contains_key(&v))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::Reservations;
+
+    #[test]
+    fn free_lists_the_safe_intervals_that_meet_the_window() {
+        let mut r = Reservations::default();
+        // Agent 0 is at 5 at t = 1 and 2 and parks at 6 from t = 3; agent 1 passes 5 at
+        // t = 5 and parks at 2 from t = 6.
+        r.add(0, &[vec![4, 5, 5, 6]]);
+        r.add(1, &[vec![9, 9, 9, 9, 9, 5, 2]]);
+        let free = |v, from, to| {
+            let mut out = Vec::new();
+            r.free(v, from, to, &mut out);
+            out
+        };
+        assert_eq!(free(5, 0, 10), [(0, 0), (3, 4), (6, u32::MAX)]);
+        assert_eq!(free(5, 3, 3), [(3, 4)]);
+        assert_eq!(free(5, 5, 5), []);
+        assert_eq!(free(5, 4, 6), [(3, 4), (6, u32::MAX)]);
+        assert_eq!(free(6, 0, 10), [(0, 2)]);
+        assert_eq!(free(6, 3, 10), []);
+        assert_eq!(free(2, 0, 9), [(0, 5)]);
+        assert_eq!(free(8, 7, 9), [(0, u32::MAX)]);
+    }
+}

@@ -113,3 +113,27 @@ fn unwind(states: &[State], i: usize) -> Vec<Vertex> {
     path.push(states[i].v);
     path
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{path, Query};
+    use crate::graph::Graph;
+    use crate::search::engine::reserve::Reservations;
+
+    #[test]
+    fn waits_out_a_swap_and_follows_only_in_the_standard_model() {
+        // A corridor 0-1-2-3 with a niche 4 at 1. The other agent comes 3, 2, 1 and
+        // parks in the niche at t = 3: ours from 0 to 3 must let it pass.
+        let graph = Graph::explicit(5, &[(0, 1), (1, 2), (2, 3), (1, 4)]);
+        let mut reserved = Reservations::default();
+        reserved.add(1, &[vec![3, 2, 1, 4]]);
+        let to_goal = [3, 2, 1, 0, 3];
+        let query = |pebble| Query { start: 0, goal: 3, to_goal: &to_goal, cap: 20, pebble, nodes: 1000 };
+        // Standard: into 1 as the other leaves it (following is allowed).
+        assert_eq!(path(&graph, &reserved, &query(false)), Some(vec![0, 0, 0, 1, 2, 3]));
+        // Pebble: one step later, once 1 has been empty for a step.
+        assert_eq!(path(&graph, &reserved, &query(true)), Some(vec![0, 0, 0, 0, 1, 2, 3]));
+        // A cap below the cheapest arrival: no path.
+        assert_eq!(path(&graph, &reserved, &Query { cap: 4, ..query(false) }), None);
+    }
+}
