@@ -90,7 +90,9 @@ pub struct Key {
 impl fmt::Display for Key {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let s = if self.agents == 1 { "" } else { "s" };
-        write!(f, "{} {} {}, {} agent{s}", self.map_name, self.scen_type.name(), self.type_id, self.agents)
+        // Escaped: a quoted map_name may hold a line break, and messages are one line.
+        let map = self.map_name.escape_debug();
+        write!(f, "{map} {} {}, {} agent{s}", self.scen_type.name(), self.type_id, self.agents)
     }
 }
 
