@@ -10,7 +10,6 @@
 //! done at the goal only in its last safe interval (nobody comes there later).
 
 use super::reserve::Reservations;
-use super::FastMap;
 use crate::graph::{Graph, Vertex};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -48,12 +47,12 @@ pub(super) fn path(graph: &Graph, reserved: &Reservations, query: &Query<'_>) ->
     reserved.free(start, 0, 0, &mut free);
     let &(first, last) = free.first().filter(|i| i.0 == 0)?;
     let mut states = vec![State { v: start, first, last, t: 0, parent: usize::MAX }];
-    let mut done: FastMap<(Vertex, u32), ()> = FastMap::default();
+    let mut done: rustc_hash::FxHashSet<(Vertex, u32)> = Default::default();
     let mut open = BinaryHeap::new();
     open.push(Reverse((h[start as usize], Reverse(0u32), 0usize)));
     while let Some(Reverse((_, _, i))) = open.pop() {
         let s = states[i];
-        if done.insert((s.v, s.first), ()).is_some() {
+        if !done.insert((s.v, s.first)) {
             continue;
         }
         if s.v == goal && s.last == u32::MAX {
@@ -83,7 +82,7 @@ pub(super) fn path(graph: &Graph, reserved: &Reservations, query: &Query<'_>) ->
                         continue;
                     }
                 }
-                if done.contains_key(&(u, c)) {
+                if done.contains(&(u, c)) {
                     continue;
                 }
                 if states.len() >= query.nodes {
