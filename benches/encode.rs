@@ -38,7 +38,9 @@ fn main() {
         for _ in 0..3 {
             let t0 = Instant::now();
             let dist = Distances::new(&instance).expect("distances");
-            let params = Params::iteration(Model::Standard, Algorithm::Optimal, &dist, delta, Eps::ZERO);
+            let params =
+                Params::iteration(Model::Standard, Algorithm::Optimal, Eps::ZERO, &dist, delta, None)
+                    .expect("a horizon that fits");
             let enc = encode::encode(&instance, &dist, &params).expect("encode");
             let t1 = Instant::now();
             let mut out = Vec::with_capacity(1 << 20);

@@ -11,7 +11,7 @@ use std::fmt;
 use std::str::FromStr;
 
 /// Which member of the MDD-SAT family an iteration belongs to.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Algorithm {
     /// MDD-SAT: sum-of-costs optimal.
@@ -25,26 +25,14 @@ pub enum Algorithm {
     Makespan,
 }
 
+crate::named!(Algorithm, "algorithm", [
+    Algorithm::Optimal => "optimal", "MDD-SAT: sum-of-costs optimal",
+    Algorithm::Bounded => "bounded", "eMDD-SAT: within a factor (1 + eps) of the optimal sum of costs",
+    Algorithm::Unbounded => "unbounded", "uMDD-SAT: no cost bound, MDDs still cut with Delta",
+    Algorithm::Makespan => "makespan", "Makespan-optimal: full-horizon MDDs, no cost bound",
+]);
+
 impl Algorithm {
-    /// Returns the name used on the command line and in files.
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        match self {
-            Algorithm::Optimal => "optimal",
-            Algorithm::Bounded => "bounded",
-            Algorithm::Unbounded => "unbounded",
-            Algorithm::Makespan => "makespan",
-        }
-    }
-
-    /// Parses a name written by [`Algorithm::name`].
-    #[must_use]
-    pub fn from_name(name: &str) -> Option<Algorithm> {
-        [Algorithm::Optimal, Algorithm::Bounded, Algorithm::Unbounded, Algorithm::Makespan]
-            .into_iter()
-            .find(|a| a.name() == name)
-    }
-
     /// Returns the cost bound Delta' of iteration `delta`, `None` when the algorithm has
     /// no cardinality constraint. `xi0` is the sum of the agents' distances.
     #[must_use]
@@ -61,6 +49,44 @@ impl Algorithm {
     #[must_use]
     pub fn full_windows(self) -> bool {
         self == Algorithm::Makespan
+    }
+}
+
+/// An algorithm, its eps and the unbounded shorthand that do not go together.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum ChoiceError {
+    /// An eps for an algorithm other than bounded.
+    #[error("eps applies to algorithm bounded, not {0}")]
+    EpsWithout(Algorithm),
+    /// The unbounded shorthand beside another algorithm.
+    #[error("unbounded contradicts algorithm {0}")]
+    UnboundedWith(Algorithm),
+    /// An eps beside the unbounded shorthand.
+    #[error("eps contradicts unbounded")]
+    EpsWithUnbounded,
+}
+
+/// Returns the algorithm and eps that an algorithm name, an eps and the unbounded
+/// shorthand choose, as every front door takes them: nothing is optimal, an eps alone
+/// is bounded, bounded without an eps takes [`Eps::default`], `unbounded` alone is
+/// unbounded.
+///
+/// # Errors
+/// [`ChoiceError`] when they contradict each other.
+pub fn choose(
+    algorithm: Option<Algorithm>,
+    eps: Option<Eps>,
+    unbounded: bool,
+) -> Result<(Algorithm, Eps), ChoiceError> {
+    match (algorithm, eps, unbounded) {
+        (None, None, false) => Ok((Algorithm::Optimal, Eps::ZERO)),
+        (None | Some(Algorithm::Bounded), Some(e), false) => Ok((Algorithm::Bounded, e)),
+        (Some(Algorithm::Bounded), None, false) => Ok((Algorithm::Bounded, Eps::default())),
+        (None | Some(Algorithm::Unbounded), None, true) => Ok((Algorithm::Unbounded, Eps::ZERO)),
+        (Some(a), None, false) => Ok((a, Eps::ZERO)),
+        (Some(a), Some(_), _) => Err(ChoiceError::EpsWithout(a)),
+        (Some(a), None, true) => Err(ChoiceError::UnboundedWith(a)),
+        (None, Some(_), true) => Err(ChoiceError::EpsWithUnbounded),
     }
 }
 

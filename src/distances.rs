@@ -78,6 +78,12 @@ impl Distances {
         Ok(Distances { from_start, to_goal, xi0 })
     }
 
+    /// Returns the number of agents.
+    #[must_use]
+    pub fn agents(&self) -> usize {
+        self.xi0.len()
+    }
+
     /// Returns agent `a`'s distances from its start.
     #[must_use]
     pub fn from_start(&self, a: usize) -> &[u32] {

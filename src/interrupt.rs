@@ -1,16 +1,16 @@
 //! SIGINT, SIGTERM and SIGHUP: noted by a handler, acted on by the code that is running.
 //!
-//! After [`install`], a signal only sets a flag. The solver process runner polls it
-//! while it waits (and then kills the solver's process group), the embedded solver's
-//! stop callback checks it, the search checks it between iterations, and output
+//! The binaries' signal handlers only set a flag ([`raise`]). The solver process runner
+//! polls it while it waits (and then kills the solver's process group), the embedded
+//! solver's stop callback checks it, the search checks it between iterations, and output
 //! writers check it between blocks; each unwinds with an error, so temp files are
 //! removed by their guards and no partial output is renamed into place. The binaries
 //! exit with 128 + the signal number (130 for SIGINT, 143 for SIGTERM, 129 for SIGHUP:
 //! a closed terminal or a logged-out ssh session stops a run as cleanly as Ctrl-C).
 //!
 //! A host that owns the process's signals (the Python package, where Python's handler
-//! takes SIGINT) does not [`install`]: it [`raise`]s the flag when its own handler has
-//! run, and [`clear`]s it once the stopped work has unwound, so the next call runs.
+//! takes SIGINT) [`raise`]s the flag when its own handler has run, and [`clear`]s it
+//! once the stopped work has unwound, so the next call runs.
 
 use std::sync::atomic::{AtomicI32, Ordering};
 
@@ -20,27 +20,7 @@ static SIGNAL: AtomicI32 = AtomicI32::new(0);
 /// binaries report it as one, exit 4).
 pub const MEMORY: i32 = -1;
 
-extern "C" fn note(signal: libc::c_int) {
-    SIGNAL.store(signal, Ordering::SeqCst);
-}
-
-/// Makes SIGINT, SIGTERM and SIGHUP set the flag instead of ending the process.
-pub fn install() {
-    let handler: extern "C" fn(libc::c_int) = note;
-    for signal in [libc::SIGINT, libc::SIGTERM, libc::SIGHUP] {
-        // SAFETY: the handler only stores to an atomic, which is async-signal-safe;
-        // the sigaction struct is fully initialised before the call.
-        unsafe {
-            let mut action: libc::sigaction = std::mem::zeroed();
-            action.sa_sigaction = handler as libc::sighandler_t;
-            action.sa_flags = libc::SA_RESTART;
-            libc::sigemptyset(&mut action.sa_mask);
-            libc::sigaction(signal, &action, std::ptr::null_mut());
-        }
-    }
-}
-
-/// Returns the signal received since [`install`], if any.
+/// Returns the signal received (the flag raised), if any.
 #[must_use]
 pub fn pending() -> Option<i32> {
     match SIGNAL.load(Ordering::SeqCst) {
@@ -50,7 +30,8 @@ pub fn pending() -> Option<i32> {
 }
 
 /// Sets the flag as if `signal` had arrived: running work stops as it would on the
-/// signal. For hosts whose own handler took the signal (see the module docs).
+/// signal. Called from signal handlers (an atomic store, async-signal-safe) and by
+/// hosts whose own handler took the signal (see the module docs).
 pub fn raise(signal: i32) {
     SIGNAL.store(signal, Ordering::SeqCst);
 }

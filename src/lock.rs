@@ -17,7 +17,6 @@ use std::time::Duration;
 
 /// Why a lock could not be taken.
 #[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
 pub enum LockError {
     /// `flock` failed (not because another file holds the lock).
     #[error("{path}: {source}")]

@@ -16,7 +16,7 @@
 //! - An output that is one of the run's inputs (the same device and inode, whatever the
 //!   spelling) is refused before anything is written.
 //! - `None` or `-` is stdout; a broken pipe there is the caller's to treat as success
-//!   (see [`crate::cli::finish`]).
+//!   (the binaries exit 0).
 
 use crate::interrupt::Guarded;
 use std::io::{self, BufWriter, Write};
@@ -26,7 +26,6 @@ use std::path::{Path, PathBuf};
 /// Why an output cannot be opened or written. The top layer maps `Io` to its I/O error
 /// (exit 2, a broken pipe on stdout to success) and `Refused` to a usage error (exit 2).
 #[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
 pub enum OutputError {
     /// Creating, writing or renaming failed.
     #[error("{path}: {source}")]

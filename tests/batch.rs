@@ -233,12 +233,13 @@ fn a_second_batch_on_the_same_file_is_refused_and_sigint_or_sigterm_keeps_the_ro
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("r.csv");
     let scen = fixture(SCEN);
-    // K = 20 solves at once; K = 60 runs into its 3-second limit (in the paper's loop).
+    // K = 20 solves at once; K = 120 runs into its 3-second limit (in the paper's loop;
+    // K = 60 was sometimes solved in time on a fast machine).
     let args = [
         "--scen",
         scen.to_str().unwrap(),
         "--agents",
-        "20:60:40",
+        "20:120:100",
         "--timeout",
         "3",
         "--args",
@@ -255,7 +256,7 @@ fn a_second_batch_on_the_same_file_is_refused_and_sigint_or_sigterm_keeps_the_ro
     let second = batch(&args);
     assert_eq!(second.status.code(), Some(2), "{}", stderr(&second));
     assert!(stderr(&second).contains("in use by another mapf-batch run (locked)"), "{}", stderr(&second));
-    // SIGINT stops the first cleanly: exit 130, the K = 20 row kept, K = 60 dropped.
+    // SIGINT stops the first cleanly: exit 130, the K = 20 row kept, K = 120 dropped.
     // SAFETY: a signal to our own child.
     unsafe { libc::kill(i32::try_from(first.id()).unwrap(), libc::SIGINT) };
     let o = first.wait_with_output().unwrap();
@@ -263,7 +264,7 @@ fn a_second_batch_on_the_same_file_is_refused_and_sigint_or_sigterm_keeps_the_ro
     assert!(stderr(&o).contains("interrupted by SIGINT"), "{}", stderr(&o));
     let rows = answers(&out);
     assert_eq!(rows.len(), 1, "{rows:#?}");
-    // SIGTERM the same way (the same handler and code path as SIGINT): exit 143, the K = 60
+    // SIGTERM the same way (the same handler and code path as SIGINT): exit 143, the K = 120
     // row in flight dropped, the row written kept.
     let term = bin("mapf-batch").args(args).stdin(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
     std::thread::sleep(Duration::from_millis(1000));
@@ -277,7 +278,8 @@ fn a_second_batch_on_the_same_file_is_refused_and_sigint_or_sigterm_keeps_the_ro
     let o = batch(&args);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let rows = answers(&out);
-    assert!(rows.values().last().unwrap().starts_with("limit Some("), "{rows:#?}");
+    let large = rows.iter().find(|(key, _)| key.contains("K=120")).map(|(_, row)| row);
+    assert!(large.is_some_and(|row| row.starts_with("limit Some(")), "{rows:#?}");
 }
 
 #[test]

@@ -7,7 +7,7 @@
 //! otherwise (see `util::require_solver`).
 
 use crate::util::require_solver;
-use mapf_sat::error::Error;
+use cli::Error;
 use mapf_sat::exit;
 use mapf_sat::solver::output::{self, Outcome, OutputError};
 use mapf_sat::solver::{check, Answer, Embedded, Exit, External, Limits, Preset, Solve, SolverError};

@@ -208,8 +208,8 @@ pub fn run(env: &Env, config: &Config, scen: &str, k: usize) -> Outcome {
     Outcome { runs: vec![row.wall_seconds], row, ran: true, write, stored_share: None, tracker }
 }
 
-fn parse_enum<T: clap::ValueEnum>(s: &str) -> Result<T, String> {
-    T::from_str(s, false)
+fn parse_enum<T: mapf_sat::names::Named>(s: &str) -> Result<T, String> {
+    mapf_sat::names::parse(s).map_err(|e| e.to_string())
 }
 
 /// Returns the seconds an external preset spent writing the row's DIMACS files: each

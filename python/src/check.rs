@@ -2,7 +2,7 @@
 //! (the DIMACS formula of one Delta, as `mapf-encode` writes it).
 
 use crate::instance::{pair, Instance};
-use crate::{choice, guard, py_err, InputError};
+use crate::{choice, guard, InputError, ToPyErr};
 use mapf_sat::algorithm::Algorithm;
 use mapf_sat::distances::Distances;
 use mapf_sat::encode::{self as encoder, Params};
@@ -60,7 +60,7 @@ pub fn validate(
     paths: &Bound<'_, PyAny>,
     model: &str,
 ) -> PyResult<Validation> {
-    let model = crate::model(model)?;
+    let model = choice::<mapf_sat::Model>("model", model)?;
     let paths = if paths.hasattr("paths")? && paths.hasattr("status")? {
         paths.getattr("paths")?
     } else {
@@ -157,14 +157,9 @@ pub fn encode(
     eps: Option<f64>,
     model: &str,
 ) -> PyResult<String> {
-    let algorithm = choice(
-        "algorithm",
-        algorithm,
-        &["optimal", "bounded", "unbounded", "makespan"],
-        Algorithm::from_name,
-    )?;
+    let algorithm = choice::<Algorithm>("algorithm", algorithm)?;
     let eps_value = crate::solve::eps_of(algorithm, eps)?;
-    let model_value = crate::model(model)?;
+    let model_value = choice::<mapf_sat::Model>("model", model)?;
     let mut argv = vec![
         "mapf_sat.encode".to_owned(),
         format!("delta={delta}"),
@@ -177,23 +172,11 @@ pub fn encode(
     let inner = &instance.inner;
     py.detach(|| {
         guard(|| {
-            let dist = Distances::new(inner).map_err(|e| py_err(e.into()))?;
-            let mu = dist
-                .mu0()
-                .checked_add(delta)
-                .ok_or_else(|| pyo3::exceptions::PyValueError::new_err("delta too large"))?;
-            let params = Params {
-                model: model_value,
-                algorithm,
-                mu,
-                delta,
-                delta_prime: algorithm.delta_prime(delta, dist.xi0(), eps_value),
-                amo: mapf_sat::amo::Amo::default(),
-                one_position: false,
-                cardinality: mapf_sat::cardinality::Cardinality::default(),
-            };
+            let dist = Distances::new(inner).map_err(ToPyErr::to_py)?;
+            let params = Params::iteration(model_value, algorithm, eps_value, &dist, delta, None)
+                .map_err(|_| pyo3::exceptions::PyValueError::new_err("delta too large"))?;
             let enc = encoder::encode_at_most(inner, &dist, &params, encoder::DEFAULT_MAX_CLAUSES)
-                .map_err(|e| py_err(e.into()))?;
+                .map_err(ToPyErr::to_py)?;
             let comments = header::comments("mapf_sat.encode", &argv, inner, &dist, &enc);
             let mut out = Vec::new();
             enc.cnf.write_dimacs(&comments, &mut out).map_err(|e| crate::os_err("<dimacs>", &e))?;

@@ -13,6 +13,7 @@ mod instance;
 mod solve;
 
 use mapf_sat::instance::InputErrorKind;
+use mapf_sat::names::Named;
 use pyo3::create_exception;
 use pyo3::exceptions::{PyKeyboardInterrupt, PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -31,21 +32,61 @@ create_exception!(
     "A SAT solver gave no trustworthy answer: it is missing, crashed, printed garbage or a wrong model."
 );
 
-/// Returns the Python exception for a library error.
-pub(crate) fn py_err(e: mapf_sat::Error) -> PyErr {
-    use mapf_sat::Error;
-    match e {
-        Error::Input(e) => input_err(e),
-        Error::PlanWrite(mapf_sat::plan::WriteError::Input(e)) => input_err(e),
-        Error::PlanWrite(e) => PyValueError::new_err(e.to_string()),
-        Error::Io { path, source } => os_err(&path, &source),
-        Error::Usage(m) => PyValueError::new_err(m),
-        Error::Unsolvable(_) => PyValueError::new_err(e.to_string()),
-        Error::Interrupted(_) | Error::Solver(mapf_sat::SolverError::Interrupted { .. }) => {
-            PyKeyboardInterrupt::new_err(e.to_string())
+/// A library error as the Python exception it raises: the library's modules own their
+/// errors, and each front door words them for its world (the binaries as exit codes,
+/// this package as exceptions).
+pub(crate) trait ToPyErr {
+    /// Returns the exception.
+    fn to_py(self) -> PyErr;
+}
+
+impl ToPyErr for mapf_sat::distances::Unreachable {
+    fn to_py(self) -> PyErr {
+        PyValueError::new_err(format!("no plan exists: {self}"))
+    }
+}
+
+impl ToPyErr for mapf_sat::encode::EncodeError {
+    fn to_py(self) -> PyErr {
+        match self {
+            e @ mapf_sat::encode::EncodeError::TooLarge { .. } => {
+                PyRuntimeError::new_err(format!("limit reached: {e}"))
+            }
+            e => PyValueError::new_err(e.to_string()),
         }
-        Error::Solver(_) | Error::Decode(_) => SolverError::new_err(e.to_string()),
-        e => PyRuntimeError::new_err(e.to_string()),
+    }
+}
+
+impl ToPyErr for mapf_sat::output::OutputError {
+    fn to_py(self) -> PyErr {
+        match self {
+            mapf_sat::output::OutputError::Io { path, source } => os_err(&path, &source),
+            e => PyValueError::new_err(e.to_string()),
+        }
+    }
+}
+
+impl ToPyErr for mapf_sat::plan::WriteError {
+    fn to_py(self) -> PyErr {
+        match self {
+            mapf_sat::plan::WriteError::Input(e) => input_err(e),
+            e => PyValueError::new_err(e.to_string()),
+        }
+    }
+}
+
+impl ToPyErr for mapf_sat::search::Error {
+    fn to_py(self) -> PyErr {
+        use mapf_sat::search::Error;
+        match self {
+            Error::Interrupted(_) | Error::Solver(mapf_sat::SolverError::Interrupted { .. }) => {
+                PyKeyboardInterrupt::new_err(self.to_string())
+            }
+            Error::Unsolvable(_) => PyValueError::new_err(self.to_string()),
+            Error::Solver(_) | Error::Decode(_) => SolverError::new_err(self.to_string()),
+            Error::Encode(e) => e.to_py(),
+            e @ (Error::Limit(_) | Error::Stopped(_)) => PyRuntimeError::new_err(e.to_string()),
+        }
     }
 }
 
@@ -93,22 +134,14 @@ pub(crate) fn panic_err(payload: &(dyn std::any::Any + Send)) -> PyErr {
     PyRuntimeError::new_err(format!("mapf_sat: internal error (please report it): {what}"))
 }
 
-/// Returns a keyword's value as the library's enum, or `ValueError` naming the choices.
-pub(crate) fn choice<T>(
-    keyword: &str,
-    value: &str,
-    names: &[&str],
-    parse: impl Fn(&str) -> Option<T>,
-) -> PyResult<T> {
-    parse(value).ok_or_else(|| {
-        let names = names.iter().map(|n| format!("{n:?}")).collect::<Vec<_>>().join(", ");
+/// Returns a keyword's value as the library's choice of that name ([`mapf_sat::names`]),
+/// or `ValueError` naming the choices.
+pub(crate) fn choice<T: Named>(keyword: &str, value: &str) -> PyResult<T> {
+    mapf_sat::names::choice_of(value).ok_or_else(|| {
+        let names =
+            mapf_sat::names::names::<T>().iter().map(|n| format!("{n:?}")).collect::<Vec<_>>().join(", ");
         PyValueError::new_err(format!("{keyword}={value:?}: expected one of {names}"))
     })
-}
-
-/// Returns the conflict model a `model=` keyword names.
-pub(crate) fn model(value: &str) -> PyResult<mapf_sat::Model> {
-    choice("model", value, &["standard", "pebble"], mapf_sat::Model::from_name)
 }
 
 /// The native module; `mapf_sat/__init__.py` re-exports it.

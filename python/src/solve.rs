@@ -10,13 +10,12 @@
 //! changed.
 
 use crate::instance::Instance;
-use crate::{choice, guard, panic_err, py_err};
+use crate::{choice, guard, panic_err, ToPyErr};
 use mapf_sat::algorithm::{Algorithm, Eps};
-use mapf_sat::amo::Amo;
 use mapf_sat::interrupt;
-use mapf_sat::plan::{self, Claims, Iteration, Meta, OutputFormat, Plan, Status};
-use mapf_sat::search::{self, Config, Engine, Error, Guarantee, Outcome, Partial, Techniques};
-use pyo3::exceptions::{PyKeyboardInterrupt, PyValueError};
+use mapf_sat::plan::{self, OutputFormat, Plan};
+use mapf_sat::search::{self, Config, Error, Guarantee, Outcome, Partial, Techniques};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use std::path::PathBuf;
@@ -101,12 +100,12 @@ impl SolveResult {
     /// "eecbs". The file is replaced only once it is complete.
     #[pyo3(signature = (path, format = "json"))]
     fn write(&self, py: Python<'_>, path: PathBuf, format: &str) -> PyResult<()> {
-        let format = choice("format", format, &["json", "tracker", "lacam", "eecbs"], output_format)?;
+        let format = choice::<OutputFormat>("format", format)?;
         let text = self.text(format)?;
         py.detach(|| {
             guard(|| {
                 mapf_sat::output::write_output(Some(&path), |out| out.write_all(text.as_bytes()))
-                    .map_err(|e| py_err(e.into()))
+                    .map_err(ToPyErr::to_py)
             })
         })
     }
@@ -133,19 +132,8 @@ impl SolveResult {
                 self.reason.as_deref().unwrap_or("")
             ))
         })?;
-        guard(|| plan::write(plan, &self.instance, format).map_err(|e| py_err(e.into())))
+        guard(|| plan::write(plan, &self.instance, format).map_err(ToPyErr::to_py))
     }
-}
-
-/// Returns the plan format a `format=` keyword names.
-fn output_format(name: &str) -> Option<OutputFormat> {
-    Some(match name {
-        "json" => OutputFormat::Json,
-        "tracker" => OutputFormat::Tracker,
-        "lacam" => OutputFormat::Lacam,
-        "eecbs" => OutputFormat::Eecbs,
-        _ => return None,
-    })
 }
 
 /// What the worker thread hands back.
@@ -187,14 +175,9 @@ pub fn solve(
     if anytime && !planner {
         return Err(PyValueError::new_err("anytime=True needs the planner (planner=True)"));
     }
-    let algorithm = choice(
-        "algorithm",
-        algorithm,
-        &["optimal", "bounded", "unbounded", "makespan"],
-        Algorithm::from_name,
-    )?;
+    let algorithm = choice::<Algorithm>("algorithm", algorithm)?;
     let eps = eps_of(algorithm, eps)?;
-    let model = crate::model(model)?;
+    let model = choice::<mapf_sat::Model>("model", model)?;
     let timeout = match timeout {
         None => None,
         Some(t) if t.is_finite() && t > 0.0 => Some(Duration::from_secs_f64(t)),
@@ -209,22 +192,16 @@ pub fn solve(
         algorithm,
         eps,
         model,
-        amo: Amo::default(),
-        one_position: false,
-        cardinality: None,
-        engine: Engine::Default,
         techniques: Techniques { planner, ..Techniques::default() },
         solver: spec.clone(),
         timeout,
-        solver_timeout: None,
         max_delta,
-        max_clauses: mapf_sat::encode::DEFAULT_MAX_CLAUSES,
-        jobs: search::default_jobs(),
         command: vec!["mapf_sat.solve".to_owned()],
-        refute: false,
         anytime,
+        ..Config::default()
     };
     let inner = Arc::clone(&instance.inner);
+    let request = config.clone();
     let running = Running::start();
     let (done, finished) = mpsc::channel();
     let worker = std::thread::Builder::new()
@@ -237,7 +214,7 @@ pub fn solve(
                     Ok(s) => s,
                     Err(e) => return Searched { result: Err(e.into()), solver: spec, seconds: 0.0 },
                 };
-                let result = search::run(&inner, &config, solver.as_mut(), |_| {});
+                let result = search::run(&inner, &request, solver.as_mut(), |_| {});
                 Searched { result, solver: solver.name(), seconds: started.elapsed().as_secs_f64() }
             }));
             let _ = done.send(());
@@ -270,49 +247,31 @@ pub fn solve(
         Ok(Ok(searched)) => searched,
         Ok(Err(payload)) | Err(payload) => return Err(panic_err(payload.as_ref())),
     };
-    guard(|| result(instance, algorithm, eps, model, searched))
+    guard(|| result(instance, &config, searched))
 }
 
 /// Returns the eps of `algorithm`: the given one (or 0.01) for bounded, none otherwise.
 pub(crate) fn eps_of(algorithm: Algorithm, eps: Option<f64>) -> PyResult<Eps> {
-    match (algorithm, eps) {
-        (Algorithm::Bounded, None) => Ok(Eps::default()),
-        (Algorithm::Bounded, Some(x)) => Eps::from_f64(x)
-            .ok_or_else(|| PyValueError::new_err(format!("eps={x}: expected a non-negative number"))),
-        (_, None) => Ok(Eps::ZERO),
-        (a, Some(_)) => {
-            Err(PyValueError::new_err(format!("eps applies to algorithm=\"bounded\", not {:?}", a.name())))
+    let eps = match eps {
+        Some(_) if algorithm != Algorithm::Bounded => {
+            return Err(PyValueError::new_err(format!(
+                "eps applies to algorithm=\"bounded\", not {:?}",
+                algorithm.name()
+            )))
         }
-    }
+        Some(x) => Some(
+            Eps::from_f64(x)
+                .ok_or_else(|| PyValueError::new_err(format!("eps={x}: expected a non-negative number")))?,
+        ),
+        None => None,
+    };
+    // An eps only with bounded, as checked above: the choice cannot fail.
+    Ok(mapf_sat::algorithm::choose(Some(algorithm), eps, false).map_or(Eps::ZERO, |(_, eps)| eps))
 }
 
 /// Returns the Python result of a finished search.
-fn result(
-    instance: &Instance,
-    algorithm: Algorithm,
-    eps: Eps,
-    model: mapf_sat::Model,
-    s: Searched,
-) -> PyResult<SolveResult> {
+fn result(instance: &Instance, config: &Config, s: Searched) -> PyResult<SolveResult> {
     let mut stats = serde_json::json!({ "seconds": s.seconds, "solver": s.solver });
-    let plan_of = |paths: Vec<Vec<u32>>, status: Status, lower_bound: u64, iterations: &[Iteration]| {
-        let mut plan = Plan::new(paths);
-        plan.claims = Claims {
-            status,
-            sum_of_costs: None,
-            makespan: None,
-            lower_bound: Some(lower_bound),
-            algorithm: Some(algorithm),
-            eps: (algorithm == Algorithm::Bounded).then_some(eps),
-        };
-        plan.meta = Meta {
-            model: Some(model),
-            solver: Some(s.solver.clone()),
-            iterations: iterations.to_vec(),
-            certified: None,
-        };
-        plan
-    };
     let base = SolveResult {
         status: "solved",
         paths: Vec::new(),
@@ -320,7 +279,7 @@ fn result(
         makespan: None,
         lower_bound: None,
         reason: None,
-        algorithm: algorithm.name(),
+        algorithm: config.algorithm.name(),
         stats: serde_json::Value::Null,
         plan: None,
         instance: Arc::clone(&instance.inner),
@@ -330,25 +289,23 @@ fn result(
             stats["xi0"] = o.xi0.into();
             stats["mu0"] = o.mu0.into();
             stats["guarantee"] = guarantee(o.guarantee).into();
-            let plan = plan_of(o.paths.clone(), Status::Solved, o.lower_bound, &o.iterations);
             let res = SolveResult {
                 paths: cells(instance, &o.paths),
                 sum_of_costs: Some(o.sum_of_costs),
                 makespan: Some(o.makespan),
                 lower_bound: Some(o.lower_bound),
-                plan: Some(plan),
+                plan: Some(o.plan(config, &s.solver)),
                 ..base
             };
             (res, o.iterations, o.engine)
         }
         Err(Error::Stopped(partial)) => {
+            let plan = partial.plan(config, &s.solver);
             let Partial { reason, lower_bound, best, iterations, engine, .. } = *partial;
             let (paths, soc, makespan) = match best {
                 Some((paths, soc, makespan)) => (paths, Some(soc), Some(makespan)),
                 None => (Vec::new(), None, None),
             };
-            let plan =
-                plan_of(paths.clone(), Status::Limit { reason: reason.clone() }, lower_bound, &iterations);
             let res = SolveResult {
                 status: "limit",
                 paths: cells(instance, &paths),
@@ -367,10 +324,7 @@ fn result(
         Err(Error::Unsolvable(reason)) => {
             (SolveResult { status: "unsolvable", reason: Some(reason), ..base }, Vec::new(), None)
         }
-        Err(e @ (Error::Interrupted(_) | Error::Solver(mapf_sat::SolverError::Interrupted { .. }))) => {
-            return Err(PyKeyboardInterrupt::new_err(e.to_string()))
-        }
-        Err(e) => return Err(py_err(e.into())),
+        Err(e) => return Err(e.to_py()),
     };
     stats["iterations"] = serde_json::to_value(&iterations).unwrap_or_default();
     stats["engine"] = match engine {

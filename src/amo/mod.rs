@@ -14,7 +14,7 @@ use crate::cnf::Cnf;
 pub const PAIRWISE_MAX: usize = 5;
 
 /// How at-most-one groups are encoded.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum Amo {
     /// Pairwise for groups of at most 5 literals, ladder above.
     #[default]
@@ -25,17 +25,13 @@ pub enum Amo {
     Ladder,
 }
 
-impl Amo {
-    /// Returns the name used on the command line and in headers.
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        match self {
-            Amo::BySize => "by-size",
-            Amo::Pairwise => "pairwise",
-            Amo::Ladder => "ladder",
-        }
-    }
+crate::named!(Amo, "at-most-one encoding", [
+    Amo::BySize => "by-size", "Pairwise for groups of at most 5 literals, ladder above",
+    Amo::Pairwise => "pairwise", "Always pairwise",
+    Amo::Ladder => "ladder", "Always the ladder (sequential) encoding",
+]);
 
+impl Amo {
     /// Adds clauses allowing at most one of `lits` to be true. Groups of 0 or 1
     /// literals add nothing.
     pub fn encode(self, lits: &[i32], cnf: &mut Cnf) {

@@ -11,7 +11,6 @@ use crate::plan::WriteError;
 
 /// What can stop a batch, a merge or a row's run.
 #[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
 pub enum BatchError {
     /// Another run holds the results file's lock.
     #[error(

@@ -7,9 +7,10 @@
 //! increasing K and stopped at the first one not solved (success-rate experiments: more
 //! agents on the same map and scen are not easier), unless told to run every rung.
 
-use crate::algorithm::{Algorithm, Eps, ParseEpsError};
+use crate::algorithm::{self, Algorithm, ChoiceError, Eps, ParseEpsError};
 use crate::instance::{movingai, InputError, Instance};
 use crate::model::Model;
+use crate::names::{self, UnknownName};
 use std::fmt;
 use std::path::{Path, PathBuf};
 
@@ -71,9 +72,9 @@ pub enum TaskError {
     /// A K above [`MAX_AGENTS`], more than any scen file has rows.
     #[error("agents: {0:?} names more than {MAX_AGENTS} agents")]
     TooMany(String),
-    /// An algorithm name mapf-drive does not have.
-    #[error("unknown algorithm {0:?}: expected optimal, bounded, unbounded or makespan")]
-    Algorithm(String),
+    /// An algorithm or model name mapf-drive does not have.
+    #[error(transparent)]
+    Name(#[from] UnknownName),
     /// An eps that does not parse.
     #[error("eps {value:?}: {error}")]
     Eps {
@@ -83,11 +84,8 @@ pub enum TaskError {
         error: ParseEpsError,
     },
     /// An eps for an algorithm other than bounded.
-    #[error("eps applies to algorithm bounded, not {0}")]
-    EpsWithout(&'static str),
-    /// A model name mapf-drive does not have.
-    #[error("unknown model {0:?}: expected standard or pebble")]
-    Model(String),
+    #[error(transparent)]
+    Choice(#[from] ChoiceError),
     /// An extra flag that a column, a mapf-batch flag or the runner sets.
     #[error("extra flags may not set {0}: it has a column (or a mapf-batch flag) of its own")]
     OwnFlag(String),
@@ -159,21 +157,22 @@ impl Task {
             return Err(TaskError::NoScen);
         }
         let algorithm = match spec.algorithm {
-            "" if spec.eps.is_empty() => Algorithm::Optimal,
-            "" => Algorithm::Bounded,
-            name => Algorithm::from_name(name).ok_or_else(|| TaskError::Algorithm(name.to_owned()))?,
+            "" => None,
+            name => Some(names::parse::<Algorithm>(name)?),
         };
-        let eps = match (algorithm, spec.eps) {
-            (Algorithm::Bounded, "") => Eps::default().to_string(),
-            (Algorithm::Bounded, e) => {
-                e.parse::<Eps>().map_err(|error| TaskError::Eps { value: e.to_owned(), error })?.to_string()
+        // An eps is read only where it applies; elsewhere `choose` refuses it as given.
+        let eps = match spec.eps {
+            "" => None,
+            e if matches!(algorithm, None | Some(Algorithm::Bounded)) => {
+                Some(e.parse::<Eps>().map_err(|error| TaskError::Eps { value: e.to_owned(), error })?)
             }
-            (_, "") => String::new(),
-            (a, _) => return Err(TaskError::EpsWithout(a.name())),
+            _ => Some(Eps::ZERO),
         };
+        let (algorithm, eps) = algorithm::choose(algorithm, eps, false)?;
+        let eps = if algorithm == Algorithm::Bounded { eps.to_string() } else { String::new() };
         let model = match spec.model {
             "" => Model::Standard,
-            name => Model::from_name(name).ok_or_else(|| TaskError::Model(name.to_owned()))?,
+            name => names::parse::<Model>(name)?,
         };
         let solver = match spec.solver.trim() {
             "" => crate::solver::DEFAULT_SPEC.to_owned(),

@@ -11,7 +11,7 @@ pub mod totalizer;
 use crate::cnf::Cnf;
 
 /// How the cost bound sum(x) <= k is encoded.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum Cardinality {
     /// Sinz's sequential counter: about n * k registers and 2nk clauses.
     #[default]
@@ -20,16 +20,13 @@ pub enum Cardinality {
     Totalizer,
 }
 
-impl Cardinality {
-    /// Returns the name used on the command line and in headers.
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        match self {
-            Cardinality::Seqcounter => "seqcounter",
-            Cardinality::Totalizer => "totalizer",
-        }
-    }
+crate::named!(Cardinality, "cardinality encoding", [
+    Cardinality::Seqcounter => "seqcounter", "Sinz's sequential counter: about n * k registers and 2nk clauses",
+    Cardinality::Totalizer => "totalizer",
+        "Bailleux and Boufkhad's totalizer over the agents' unary costs, outputs capped at k + 1",
+]);
 
+impl Cardinality {
     /// Adds clauses allowing at most `k` of the literals of `groups` to be true. Adds
     /// nothing when `k` is at least their number (the bound cannot bind).
     pub fn at_most(self, groups: &[Vec<i32>], k: u64, cnf: &mut Cnf) {

@@ -44,6 +44,14 @@ pub enum EncodeError {
         /// The longest shortest path of all agents.
         mu0: u32,
     },
+    /// The horizon mu0 + Delta is above the largest makespan, `u32::MAX`.
+    #[error("mu0 + Delta = {mu0} + {delta} is above the largest makespan {}", u32::MAX)]
+    HorizonOverflow {
+        /// The iteration's Delta.
+        delta: u32,
+        /// The longest shortest path of all agents.
+        mu0: u32,
+    },
     /// The formula could have more clauses than the limit ([`clause_estimate`]).
     #[error("the formula for Delta = {delta} would have about {estimate} clauses ({nodes} MDD nodes), above --max-clauses {max}")]
     TooLarge {
@@ -83,27 +91,44 @@ pub struct Params {
 }
 
 impl Params {
-    /// Returns the parameters of iteration `delta` of `algorithm` (horizon mu0 + Delta,
-    /// Delta' by the algorithm) with the default encodings: at-most-one by size, no
-    /// one_position, the sequential counter.
-    #[must_use]
+    /// Returns the parameters of iteration `delta` of `algorithm` (with `eps`: Delta' by
+    /// the algorithm) at horizon `mu` (mu0 + Delta when `None`), with the default
+    /// encodings: at-most-one by size, no one_position, the sequential counter. Every
+    /// front door builds its formula's parameters here; a caller that chooses other
+    /// encodings changes them by struct update.
+    ///
+    /// # Errors
+    /// [`EncodeError::HorizonOverflow`] when mu0 + Delta does not fit a `u32`;
+    /// [`EncodeError::HorizonTooShort`] for a `mu` below mu0.
     pub fn iteration(
         model: Model,
         algorithm: Algorithm,
+        eps: crate::algorithm::Eps,
         dist: &Distances,
         delta: u32,
-        eps: crate::algorithm::Eps,
-    ) -> Params {
-        Params {
+        mu: Option<u32>,
+    ) -> Result<Params> {
+        let mu = match mu {
+            Some(mu) => mu,
+            None => dist
+                .mu0()
+                .checked_add(delta)
+                .ok_or(EncodeError::HorizonOverflow { delta, mu0: dist.mu0() })?,
+        };
+        if let Some(agent) = (0..dist.agents()).find(|&a| dist.xi0_of(a) > mu) {
+            let distance = dist.xi0_of(agent);
+            return Err(EncodeError::HorizonTooShort { mu, agent, distance, mu0: dist.mu0() });
+        }
+        Ok(Params {
             model,
             algorithm,
-            mu: dist.mu0() + delta,
+            mu,
             delta,
             delta_prime: algorithm.delta_prime(delta, dist.xi0(), eps),
             amo: Amo::BySize,
             one_position: false,
             cardinality: Cardinality::Seqcounter,
-        }
+        })
     }
 }
 

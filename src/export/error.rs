@@ -9,7 +9,6 @@ use crate::lock::LockError;
 
 /// What can stop an export.
 #[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
 pub enum ExportError {
     /// Creating the folder, or writing a formula, the manifest or the description,
     /// failed.

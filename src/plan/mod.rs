@@ -293,7 +293,7 @@ mod opt_model {
 }
 
 /// The plan file formats [`read`] understands.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum Format {
     /// Detect from the first non-blank line: `{` is json, a CSV header with a
     /// `map_name` column is tracker, `Agent ` is eecbs, `key=value` is lacam.
@@ -309,19 +309,23 @@ pub enum Format {
     Lacam,
 }
 
-impl Format {
-    /// Returns the format's name as given to `--format`.
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        match self {
-            Format::Auto => "auto",
-            Format::Json => "json",
-            Format::Tracker => "tracker",
-            Format::Eecbs => "eecbs",
-            Format::Lacam => "lacam",
-        }
-    }
+crate::named!(Format, "plan format", [
+    Format::Auto => "auto",
+        "Detect from the first non-blank line: `{` is json, a CSV header with a `map_name` column is tracker, `Agent ` is eecbs, `key=value` is lacam",
+    Format::Json => "json", "mapf-sat's plan JSON (`docs/plan.md`)",
+    Format::Tracker => "tracker", "MAPF Tracker results CSV: the rows for the given instance",
+    Format::Eecbs => "eecbs", "EECBS / CBSH2-RTC `--outputPaths` files: `Agent i: (row,col)->...`",
+    Format::Lacam => "lacam", "LaCAM / LaCAM3 / PIBT2 result files: `key=value` lines, then `solution=`",
+]);
 
+crate::named!(OutputFormat, "plan format", [
+    OutputFormat::Json => "json", "mapf-sat's plan JSON (`docs/plan.md`), with every claim and iteration",
+    OutputFormat::Tracker => "tracker", "MAPF Tracker results CSV: a header and the instance's row",
+    OutputFormat::Lacam => "lacam", "LaCAM result file, which Kei18's mapf-visualizer opens",
+    OutputFormat::Eecbs => "eecbs", "EECBS / CBSH2-RTC `--outputPaths` file",
+]);
+
+impl Format {
     /// Returns the format of `text` by its first non-blank line, `None` if it is none of
     /// the known ones.
     #[must_use]
@@ -342,7 +346,7 @@ impl Format {
 }
 
 /// The plan file formats [`write()`] writes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum OutputFormat {
     /// mapf-sat's plan JSON (`docs/plan.md`), with every claim and iteration.
     #[default]

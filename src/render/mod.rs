@@ -13,8 +13,8 @@
 //! ([`crate::validate::conflicts`]) are marked in red on their cell (a swap: across its
 //! edge), with their time, and named in their `<title>`; [`View::At`] and
 //! [`View::Animate`] show each at its time only. A caption names the instance and gives
-//! the sum of costs, the makespan and the lower bound. [`png`] rasterises an SVG; for an
-//! animation that is its first frame (resvg does not play SMIL).
+//! the sum of costs, the makespan and the lower bound. [`png`] (feature `png`) rasterises
+//! an SVG; for an animation that is its first frame (resvg does not play SMIL).
 //!
 //! Sizes: one unit is one cell; the SVG is about 800 pixels across (2 to 60 per cell).
 //! The picture holds only each path's corners and each animation's changes, so den520d
@@ -425,6 +425,7 @@ fn escape(s: &str) -> String {
 ///
 /// # Errors
 /// [`RenderError::Png`] if resvg cannot parse the SVG or make the image.
+#[cfg(feature = "png")]
 pub fn png(svg: &str) -> Result<Vec<u8>, RenderError> {
     use resvg::{tiny_skia, usvg};
     let mut options = usvg::Options::default();

@@ -340,17 +340,13 @@ impl Search<'_> {
             return Err(cancelled());
         }
         let t0 = Instant::now();
-        let mu = dist.mu0() + delta;
         let params = Params {
-            model: config.model,
-            algorithm: config.algorithm,
-            mu,
-            delta,
-            delta_prime: config.algorithm.delta_prime(delta, dist.xi0(), config.eps),
             amo: config.amo,
             one_position: config.one_position,
             cardinality: config.cardinality.unwrap_or_default(),
+            ..Params::iteration(config.model, config.algorithm, config.eps, dist, delta, None)?
         };
+        let mu = params.mu;
         let enc = encode::encode_at_most(instance, dist, &params, config.max_clauses)?;
         let comments = if solver.reads_comments() {
             header::comments("mapf-drive", &config.command, instance, dist, &enc)

@@ -22,7 +22,6 @@ mod classic;
 pub mod engine;
 pub mod incumbent;
 pub mod lacam;
-pub mod progress;
 mod scatter;
 
 pub use engine::Techniques;
@@ -36,11 +35,12 @@ use crate::encode::EncodeError;
 use crate::graph::Vertex;
 use crate::instance::Instance;
 use crate::model::Model;
-use crate::plan::Iteration;
+use crate::plan::{Claims, Iteration, Meta, Plan, Status};
 use crate::solver::{Solve, SolverError};
 use std::time::Duration;
 
-/// How to search.
+/// How to search: the one request every front door builds (`Config { algorithm, eps,
+/// timeout, ..Config::default() }`) and hands to [`run`].
 #[derive(Debug, Clone)]
 pub struct Config {
     /// The algorithm.
@@ -86,6 +86,62 @@ pub struct Config {
     pub anytime: bool,
 }
 
+impl Default for Config {
+    /// The optimal algorithm in the standard model with the default engine, its
+    /// techniques and the embedded solver, no limits, [`default_jobs`] threads.
+    fn default() -> Config {
+        Config {
+            algorithm: Algorithm::Optimal,
+            eps: Eps::ZERO,
+            model: Model::Standard,
+            amo: Amo::default(),
+            one_position: false,
+            cardinality: None,
+            engine: Engine::Default,
+            techniques: Techniques::default(),
+            solver: crate::solver::DEFAULT_SPEC.to_owned(),
+            timeout: None,
+            solver_timeout: None,
+            max_delta: None,
+            max_clauses: crate::encode::DEFAULT_MAX_CLAUSES,
+            jobs: default_jobs(),
+            command: Vec::new(),
+            refute: false,
+            anytime: false,
+        }
+    }
+}
+
+/// Returns the plan file of a run's result, as every front door writes it: `paths`
+/// with the claims (`status`, the proven `lower_bound`, the algorithm and eps of
+/// `config`) and the meta (its model, the `solver` by name, the `iterations`).
+#[must_use]
+pub fn plan_file(
+    config: &Config,
+    solver: &str,
+    paths: Vec<Vec<Vertex>>,
+    status: Status,
+    lower_bound: u64,
+    iterations: &[Iteration],
+) -> Plan {
+    let mut plan = Plan::new(paths);
+    plan.claims = Claims {
+        status,
+        sum_of_costs: None,
+        makespan: None,
+        lower_bound: Some(lower_bound),
+        algorithm: Some(config.algorithm),
+        eps: (config.algorithm == Algorithm::Bounded).then_some(config.eps),
+    };
+    plan.meta = Meta {
+        model: Some(config.model),
+        solver: Some(solver.to_owned()),
+        iterations: iterations.to_vec(),
+        certified: None,
+    };
+    plan
+}
+
 /// What a successful search found and proved.
 #[derive(Debug, Clone)]
 pub struct Outcome {
@@ -110,6 +166,14 @@ pub struct Outcome {
     pub engine: Option<engine::Stats>,
     /// Which iterations prove the lower bound.
     pub proof: Proof,
+}
+
+impl Outcome {
+    /// Returns the solved plan file ([`plan_file`]).
+    #[must_use]
+    pub fn plan(&self, config: &Config, solver: &str) -> Plan {
+        plan_file(config, solver, self.paths.clone(), Status::Solved, self.lower_bound, &self.iterations)
+    }
 }
 
 /// Which UNSAT answers prove a lower bound, once their refutations are checked
@@ -277,7 +341,7 @@ fn refute(
 }
 
 /// Which search runs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum Engine {
     /// Independence detection, incremental solving, lazy widening and conflicts, and
     /// a lower bound first (docs/engine.md); with a solver process, the classic loop.
@@ -287,16 +351,11 @@ pub enum Engine {
     Classic,
 }
 
-impl Engine {
-    /// Returns the engine's name on the command line.
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        match self {
-            Engine::Default => "default",
-            Engine::Classic => "classic",
-        }
-    }
-}
+crate::named!(Engine, "engine", [
+    Engine::Default => "default",
+        "Independence detection, incremental solving, lazy widening and conflicts, and a lower bound first (docs/engine.md); with a solver process, the classic loop",
+    Engine::Classic => "classic", "The paper's loop: one new formula per Delta, for any solver",
+]);
 
 /// What a search that stopped at a limit had proved and found by then.
 #[derive(Debug, Clone)]
@@ -318,13 +377,22 @@ pub struct Partial {
     pub signal: Option<i32>,
 }
 
+impl Partial {
+    /// Returns the limit result's plan file ([`plan_file`]): the best plan, or no paths.
+    #[must_use]
+    pub fn plan(&self, config: &Config, solver: &str) -> Plan {
+        let paths = self.best.as_ref().map(|b| b.0.clone()).unwrap_or_default();
+        let status = Status::Limit { reason: self.reason.clone() };
+        plan_file(config, solver, paths, status, self.lower_bound, &self.iterations)
+    }
+}
+
 /// What can end a search without a plan: a limit (inside the search; [`run`] returns
 /// it as [`Error::Stopped`], with what was found by then), a signal, an instance
 /// without a plan, a solver that gave no trustworthy answer. The messages are the
 /// commands' own: the top layer (the crate's `Error`, which the search does not know)
 /// takes each variant as its own kind and picks the exit code.
 #[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
 pub enum Error {
     /// A limit was reached before an answer: time, `--max-delta`, formula size, or the
     /// incumbent that made the rest of the search moot.

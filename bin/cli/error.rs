@@ -1,20 +1,19 @@
-//! The top-level error: everything that can stop a mapf-sat command, and the one place
-//! that maps an error to its exit code ([`Error::exit_code`], the codes named in
-//! [`crate::exit`]).
+//! The top of the house: everything that can stop a mapf-sat command, the one place that
+//! maps an error to its exit code ([`Error::exit_code`], the codes named in
+//! [`mapf_sat::exit`]), and [`finish`], which prints it.
 //!
-//! The library modules below own their errors ([`crate::search::Error`],
-//! [`BatchError`], [`ExportError`], [`SolverError`], [`InputError`], ...) and know
-//! nothing of this one; the `From` impls here sort each into its kind, keeping the
-//! module's message. Only the command-line layer ([`crate::cli`] and the binaries)
-//! uses it.
+//! The library's modules own their errors ([`search::Error`], [`BatchError`],
+//! [`ExportError`], [`SolverError`], [`InputError`], ...) and know nothing of this one;
+//! the `From` impls here sort each into its kind, keeping the module's message.
 
-use crate::batch::BatchError;
-use crate::exit;
-use crate::export::ExportError;
-use crate::instance::InputError;
-use crate::lock::LockError;
-use crate::search;
-use crate::solver::SolverError;
+use mapf_sat::batch::BatchError;
+use mapf_sat::exit;
+use mapf_sat::export::ExportError;
+use mapf_sat::instance::InputError;
+use mapf_sat::lock::LockError;
+use mapf_sat::search;
+use mapf_sat::solver::SolverError;
+use std::process::ExitCode;
 
 /// Everything that can stop a mapf-sat command.
 #[derive(Debug, thiserror::Error)]
@@ -23,12 +22,12 @@ pub enum Error {
     /// A malformed or inconsistent input file.
     #[error(transparent)]
     Input(#[from] InputError),
-    /// A plan that the asked-for format cannot hold (see [`crate::plan::write`]).
+    /// A plan that the asked-for format cannot hold (see [`mapf_sat::plan::write`]).
     #[error(transparent)]
-    PlanWrite(#[from] crate::plan::WriteError),
-    /// A picture that cannot be made (see [`crate::render`]).
+    PlanWrite(#[from] mapf_sat::plan::WriteError),
+    /// A picture that cannot be made (see [`mapf_sat::render`]).
     #[error(transparent)]
-    Render(#[from] crate::render::RenderError),
+    Render(#[from] mapf_sat::render::RenderError),
     /// Reading or writing a file failed.
     #[error("{path}: {source}")]
     Io {
@@ -50,37 +49,37 @@ pub enum Error {
     #[error("limit reached: {}; lower bound {} proven", .0.reason, .0.lower_bound)]
     Stopped(Box<search::Partial>),
     /// SIGINT or SIGTERM arrived; the work was stopped and cleaned up.
-    #[error("interrupted by {}", crate::interrupt::name(*.0))]
+    #[error("interrupted by {}", mapf_sat::interrupt::name(*.0))]
     Interrupted(i32),
-    /// A model that satisfies its formula but gives no plan (see [`crate::decode`]).
+    /// A model that satisfies its formula but gives no plan (see [`mapf_sat::decode`]).
     #[error("model gives no plan: {0}")]
-    Decode(#[from] crate::decode::DecodeError),
-    /// A plan that breaks the rules of its instance (see [`crate::validate`]).
+    Decode(#[from] mapf_sat::decode::DecodeError),
+    /// A plan that breaks the rules of its instance (see [`mapf_sat::validate`]).
     #[error("invalid plan: {0}")]
-    InvalidPlan(#[from] crate::validate::Violation),
+    InvalidPlan(#[from] mapf_sat::validate::Violation),
     /// The SAT solver gave no trustworthy answer (or reached its time limit).
     #[error(transparent)]
     Solver(#[from] SolverError),
     /// The proof checker `--certify` needs cannot be used.
     #[error(transparent)]
-    Checker(#[from] crate::certify::CheckError),
+    Checker(#[from] mapf_sat::certify::CheckError),
     /// A batch's list cannot be run, its results file is locked, or the files to merge
     /// contradict each other (the rest of [`BatchError`] is sorted into the kinds above).
     #[error(transparent)]
     Batch(Box<BatchError>),
 }
 
-impl From<crate::encode::EncodeError> for Error {
-    fn from(e: crate::encode::EncodeError) -> Error {
+impl From<mapf_sat::encode::EncodeError> for Error {
+    fn from(e: mapf_sat::encode::EncodeError) -> Error {
         match e {
-            too_large @ crate::encode::EncodeError::TooLarge { .. } => Error::Limit(too_large.to_string()),
+            too_large @ mapf_sat::encode::EncodeError::TooLarge { .. } => Error::Limit(too_large.to_string()),
             other => Error::Usage(other.to_string()),
         }
     }
 }
 
-impl From<crate::distances::Unreachable> for Error {
-    fn from(e: crate::distances::Unreachable) -> Error {
+impl From<mapf_sat::distances::Unreachable> for Error {
+    fn from(e: mapf_sat::distances::Unreachable) -> Error {
         Error::Unsolvable(e.to_string())
     }
 }
@@ -94,11 +93,11 @@ impl From<LockError> for Error {
     }
 }
 
-impl From<crate::output::OutputError> for Error {
-    fn from(e: crate::output::OutputError) -> Error {
+impl From<mapf_sat::output::OutputError> for Error {
+    fn from(e: mapf_sat::output::OutputError) -> Error {
         match e {
-            crate::output::OutputError::Io { path, source } => Error::Io { path, source },
-            refused @ crate::output::OutputError::Refused(_) => Error::Usage(refused.to_string()),
+            mapf_sat::output::OutputError::Io { path, source } => Error::Io { path, source },
+            refused @ mapf_sat::output::OutputError::Refused(_) => Error::Usage(refused.to_string()),
         }
     }
 }
@@ -134,8 +133,8 @@ impl From<BatchError> for Error {
     }
 }
 
-impl From<crate::batch::ListError> for Error {
-    fn from(e: crate::batch::ListError) -> Error {
+impl From<mapf_sat::batch::ListError> for Error {
+    fn from(e: mapf_sat::batch::ListError) -> Error {
         Error::Batch(Box::new(BatchError::List(e)))
     }
 }
@@ -152,7 +151,7 @@ impl From<ExportError> for Error {
 }
 
 impl Error {
-    /// Returns the exit code for this error (the table of [`crate::exit`]).
+    /// Returns the exit code for this error (the table of [`mapf_sat::exit`]).
     #[must_use]
     pub fn exit_code(&self) -> u8 {
         match self {
@@ -196,13 +195,37 @@ impl Error {
     }
 }
 
-/// The crate's result type.
+/// The commands' result type.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// Prints `PROGRAM: error: MESSAGE` for a failed run and returns its exit code; a broken
+/// pipe on stdout is success.
+#[must_use]
+pub fn finish(program: &str, result: Result<u8>) -> ExitCode {
+    match result {
+        Ok(code) => ExitCode::from(code),
+        Err(e) if e.is_broken_pipe() => ExitCode::from(exit::OK),
+        // Whatever failed after SIGINT/SIGTERM failed because of it (a guarded write,
+        // a killed solver): report the signal.
+        Err(_) if mapf_sat::interrupt::pending().is_some() => {
+            let signal = mapf_sat::interrupt::pending().unwrap_or(libc::SIGTERM);
+            crate::diag!(
+                "{program}: interrupted by {}; no result written",
+                mapf_sat::interrupt::name(signal)
+            );
+            ExitCode::from(Error::Interrupted(signal).exit_code())
+        }
+        Err(e) => {
+            crate::diag!("{program}: error: {e}");
+            ExitCode::from(e.exit_code())
+        }
+    }
+}
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::instance::InputErrorKind;
+    use mapf_sat::instance::InputErrorKind;
     use std::io;
 
     /// Returns the exit code of a module's error, checking that the top layer prints
@@ -220,9 +243,9 @@ mod tests {
         assert_eq!(code(search::Error::Interrupted(libc::SIGINT)), exit::SIGINT);
         assert_eq!(code(search::Error::Unsolvable("agent 0".into())), exit::NO);
         assert_eq!(code(search::Error::Solver(SolverError::EmptySpec)), exit::SOLVER);
-        let short = crate::encode::EncodeError::HorizonTooShort { mu: 1, agent: 0, distance: 2, mu0: 2 };
+        let short = mapf_sat::encode::EncodeError::HorizonTooShort { mu: 1, agent: 0, distance: 2, mu0: 2 };
         assert_eq!(code(search::Error::from(short)), exit::ERROR);
-        let large = crate::encode::EncodeError::TooLarge { delta: 0, estimate: 9, nodes: 3, max: 1 };
+        let large = mapf_sat::encode::EncodeError::TooLarge { delta: 0, estimate: 9, nodes: 3, max: 1 };
         assert!(matches!(search::Error::from(large.clone()), search::Error::Limit(_)));
         assert_eq!(code(search::Error::from(large)), exit::LIMIT);
     }

@@ -1,20 +1,29 @@
-//! Command-line argument groups the binaries share (`#[command(flatten)]`), and the
-//! glue every binary's `main` uses: load the instance, report an error, pick an exit code.
+//! The flag groups the binaries share (`#[command(flatten)]`): where the instance comes
+//! from, the formula's choices, the output, the plan file, and the value parsers of
+//! choices and seconds. A field's doc comment is its `--help` text.
 
-use crate::algorithm::{Algorithm, Eps};
-use crate::amo::Amo;
-use crate::cardinality::Cardinality;
-use crate::distances::Distances;
-use crate::encode::Params;
 use crate::error::{Error, Result};
-use crate::exit;
-use crate::instance::{json, movingai, Instance};
-use crate::model::Model;
-use crate::output::Output;
-use crate::plan::{Contents, Format, OutputFormat};
+use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
 use clap::Args;
+use mapf_sat::algorithm::{Algorithm, Eps};
+use mapf_sat::amo::Amo;
+use mapf_sat::cardinality::Cardinality;
+use mapf_sat::distances::Distances;
+use mapf_sat::encode::Params;
+use mapf_sat::instance::{json, movingai, Instance};
+use mapf_sat::model::Model;
+use mapf_sat::names::Named;
+use mapf_sat::output::Output;
+use mapf_sat::plan::{Contents, Format, OutputFormat};
 use std::path::{Path, PathBuf};
-use std::process::ExitCode;
+
+/// Returns the value parser of a choice flag: the names of the library's table
+/// ([`mapf_sat::names`]), listed with their help lines in `--help`.
+#[must_use]
+pub fn choice<T: Named + Clone + Send + Sync>() -> impl TypedValueParser<Value = T> {
+    let values = T::CHOICES.iter().map(|&(_, name, help)| PossibleValue::new(name).help(help));
+    PossibleValuesParser::new(values).try_map(|name| mapf_sat::names::parse::<T>(&name))
+}
 
 /// Where the instance comes from: a MovingAI map + scen, or a JSON graph.
 #[derive(Debug, Clone, Args)]
@@ -53,29 +62,8 @@ impl InstanceArgs {
 pub struct ModelArgs {
     /// Conflict model: standard forbids vertex and swap conflicts (the benchmark model);
     /// pebble forbids vertex conflicts and following.
-    #[arg(long, value_enum, default_value_t = Model::Standard)]
+    #[arg(long, value_parser = choice::<Model>(), default_value_t = Model::Standard)]
     pub model: Model,
-}
-
-/// Prints `PROGRAM: error: MESSAGE` for a failed run and returns its exit code; a broken
-/// pipe on stdout is success.
-#[must_use]
-pub fn finish(program: &str, result: Result<u8>) -> ExitCode {
-    match result {
-        Ok(code) => ExitCode::from(code),
-        Err(e) if e.is_broken_pipe() => ExitCode::from(exit::OK),
-        // Whatever failed after SIGINT/SIGTERM failed because of it (a guarded write,
-        // a killed solver): report the signal.
-        Err(_) if crate::interrupt::pending().is_some() => {
-            let signal = crate::interrupt::pending().unwrap_or(libc::SIGTERM);
-            crate::diag!("{program}: interrupted by {}; no result written", crate::interrupt::name(signal));
-            ExitCode::from(Error::Interrupted(signal).exit_code())
-        }
-        Err(e) => {
-            crate::diag!("{program}: error: {e}");
-            ExitCode::from(e.exit_code())
-        }
-    }
 }
 
 /// The longest limit a flag takes, in seconds (about 31 years): beyond it a deadline
@@ -103,7 +91,7 @@ pub fn seconds(flag: &str, secs: f64) -> Result<Option<std::time::Duration>> {
 pub struct FormulaArgs {
     /// Algorithm: optimal (MDD-SAT), bounded (eMDD-SAT, needs --eps or takes 0.01),
     /// unbounded (uMDD-SAT) or makespan (full-horizon MDDs, makespan-optimal).
-    #[arg(long, value_enum, value_name = "ALGORITHM")]
+    #[arg(long, value_parser = choice::<Algorithm>(), value_name = "ALGORITHM")]
     pub algorithm: Option<Algorithm>,
     /// Suboptimality factor of the bounded algorithm (implies --algorithm bounded): the
     /// plan costs at most (1 + EPS) times the optimum.
@@ -116,7 +104,7 @@ pub struct FormulaArgs {
     #[allow(missing_docs)]
     pub model: ModelArgs,
     /// At-most-one encoding for one_position and vertex_conflict groups.
-    #[arg(long, value_enum, default_value_t = Amo::BySize)]
+    #[arg(long, value_parser = choice::<Amo>(), default_value_t = Amo::BySize)]
     pub amo: Amo,
     /// Also write the one_position family (at most one vertex per agent and time). It is
     /// implied: every other constraint holds for the one path mapf-decode follows.
@@ -125,11 +113,11 @@ pub struct FormulaArgs {
     /// Cardinality encoding of the cost bound [default: seqcounter, the paper's, for
     /// mapf-encode, --engine classic and solver processes; the default engine's choice is
     /// in docs/engine.md].
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = choice::<Cardinality>())]
     pub cardinality: Option<Cardinality>,
     /// Refuse, before building it, a formula that could have more clauses than this
     /// (the default needs about 4 GB).
-    #[arg(long, value_name = "N", default_value_t = crate::encode::DEFAULT_MAX_CLAUSES)]
+    #[arg(long, value_name = "N", default_value_t = mapf_sat::encode::DEFAULT_MAX_CLAUSES)]
     pub max_clauses: u64,
 }
 
@@ -139,20 +127,14 @@ impl FormulaArgs {
     /// # Errors
     /// [`Error::Usage`] when the flags contradict each other.
     pub fn algorithm(&self) -> Result<(Algorithm, Eps)> {
-        match (self.algorithm, self.eps, self.unbounded) {
-            (None, None, false) => Ok((Algorithm::Optimal, Eps::ZERO)),
-            (None | Some(Algorithm::Bounded), Some(e), false) => Ok((Algorithm::Bounded, e)),
-            (Some(Algorithm::Bounded), None, false) => Ok((Algorithm::Bounded, Eps::default())),
-            (None | Some(Algorithm::Unbounded), None, true) => Ok((Algorithm::Unbounded, Eps::ZERO)),
-            (Some(a), None, false) => Ok((a, Eps::ZERO)),
-            (Some(a), Some(_), _) => {
-                Err(Error::Usage(format!("--eps applies to --algorithm bounded, not {}", a.name())))
-            }
-            (Some(a), None, true) => {
-                Err(Error::Usage(format!("--unbounded contradicts --algorithm {}", a.name())))
-            }
-            (None, Some(_), true) => Err(Error::Usage("--eps contradicts --unbounded".into())),
-        }
+        use mapf_sat::algorithm::ChoiceError;
+        mapf_sat::algorithm::choose(self.algorithm, self.eps, self.unbounded).map_err(|e| {
+            Error::Usage(match e {
+                ChoiceError::EpsWithout(a) => format!("--eps applies to --algorithm bounded, not {a}"),
+                ChoiceError::UnboundedWith(a) => format!("--unbounded contradicts --algorithm {a}"),
+                ChoiceError::EpsWithUnbounded => "--eps contradicts --unbounded".into(),
+            })
+        })
     }
 }
 
@@ -182,7 +164,7 @@ pub struct PlanFileArgs {
     /// Plan file format: auto detects json (`{`), tracker (a CSV header with a map_name
     /// column), eecbs (`Agent 0: ...`) and lacam (`key=value` lines) by the first
     /// non-blank line.
-    #[arg(long, value_enum, default_value_t = Format::Auto)]
+    #[arg(long, value_parser = choice::<Format>(), default_value_t = Format::Auto)]
     pub format: Format,
     /// The plan file; `-` reads stdin.
     #[arg(value_name = "PLAN", default_value = "-")]
@@ -190,13 +172,13 @@ pub struct PlanFileArgs {
 }
 
 impl PlanFileArgs {
-    /// Returns what the plan file holds for `instance` ([`crate::plan::load`]).
+    /// Returns what the plan file holds for `instance` ([`mapf_sat::plan::load`]).
     ///
     /// # Errors
     /// [`Error::Input`] if it cannot be read, is malformed, or (a tracker CSV) has no row
     /// for the instance.
     pub fn load(&self, instance: &Instance) -> Result<Contents> {
-        Ok(crate::plan::load(&self.plan, instance, self.format)?)
+        Ok(mapf_sat::plan::load(&self.plan, instance, self.format)?)
     }
 
     /// Returns the instance `instance` names and what the plan file holds for it.
@@ -209,8 +191,8 @@ impl PlanFileArgs {
     /// As [`InstanceArgs::load`] and [`PlanFileArgs::load`].
     pub fn load_with(&self, instance: &InstanceArgs) -> Result<(Instance, Contents)> {
         let every = instance.load()?;
-        let (name, text) = crate::plan::load_text(&self.plan)?;
-        let contents = crate::plan::read(&text, &name, &every, self.format)?;
+        let (name, text) = mapf_sat::plan::load_text(&self.plan)?;
+        let contents = mapf_sat::plan::read(&text, &name, &every, self.format)?;
         let counts: Vec<usize> = contents.plans.iter().map(|f| f.plan.paths.len()).collect();
         let fewer = match counts.as_slice() {
             [n, rest @ ..] if instance.agents.is_none() && rest.iter().all(|m| m == n) => Some(*n),
@@ -219,7 +201,7 @@ impl PlanFileArgs {
         if let Some(n) = fewer.filter(|&n| n > 0 && n < every.agents.len()) {
             let first_n = InstanceArgs { agents: Some(n), ..instance.clone() };
             let inst = first_n.load()?;
-            if let Ok(c) = crate::plan::read(&text, &name, &inst, self.format) {
+            if let Ok(c) = mapf_sat::plan::read(&text, &name, &inst, self.format) {
                 return Ok((inst, c));
             }
         }
@@ -233,7 +215,7 @@ pub struct PlanFormatArgs {
     /// Plan file format: json (mapf-sat's, with every claim and iteration), tracker (MAPF
     /// Tracker results CSV; needs a scen named `<map>-<even|random>-<N>.scen`), lacam (LaCAM
     /// result file, opens in Kei18's mapf-visualizer) or eecbs (EECBS --outputPaths).
-    #[arg(long, value_enum, default_value_t = OutputFormat::Json)]
+    #[arg(long, value_parser = choice::<OutputFormat>(), default_value_t = OutputFormat::Json)]
     pub format: OutputFormat,
 }
 
@@ -257,31 +239,26 @@ impl IterationArgs {
     /// # Errors
     /// [`Error::Usage`] for contradicting flags or a makespan below mu0.
     pub fn params(&self, dist: &Distances) -> Result<Params> {
+        use mapf_sat::encode::EncodeError;
         let (algorithm, eps) = self.formula.algorithm()?;
-        let mu = match self.makespan {
-            Some(mu) => mu,
-            None => dist.mu0().checked_add(self.delta).ok_or_else(|| {
-                Error::Usage(format!(
-                    "--delta {} is too large: mu0 + Delta = {} + {} is above the largest makespan {}",
-                    self.delta,
-                    dist.mu0(),
-                    self.delta,
+        let model = self.formula.model.model;
+        let params = Params::iteration(model, algorithm, eps, dist, self.delta, self.makespan).map_err(|e| {
+            Error::Usage(match e {
+                EncodeError::HorizonOverflow { delta, mu0 } => format!(
+                    "--delta {delta} is too large: mu0 + Delta = {mu0} + {delta} is above the largest makespan {}",
                     u32::MAX
-                ))
-            })?,
-        };
-        if mu < dist.mu0() {
-            return Err(Error::Usage(format!("--makespan {mu} is below mu0 = {}: no plan fits", dist.mu0())));
-        }
+                ),
+                EncodeError::HorizonTooShort { mu, mu0, .. } => {
+                    format!("--makespan {mu} is below mu0 = {mu0}: no plan fits")
+                }
+                other => other.to_string(),
+            })
+        })?;
         Ok(Params {
-            model: self.formula.model.model,
-            algorithm,
-            mu,
-            delta: self.delta,
-            delta_prime: algorithm.delta_prime(self.delta, dist.xi0(), eps),
             amo: self.formula.amo,
             one_position: self.formula.one_position,
             cardinality: self.formula.cardinality.unwrap_or_default(),
+            ..params
         })
     }
 }
@@ -304,7 +281,7 @@ pub struct ExportArgs {
     #[arg(long, value_name = "SECS", requires = "export", help_heading = "Benchmark export")]
     pub export_max_seconds: Option<f64>,
     /// With --export: xz preset, 0 (fastest) to 9 (smallest).
-    #[arg(long, value_name = "N", default_value_t = crate::export::DEFAULT_XZ_LEVEL,
+    #[arg(long, value_name = "N", default_value_t = mapf_sat::export::DEFAULT_XZ_LEVEL,
           requires = "export", help_heading = "Benchmark export")]
     pub export_xz_level: u32,
 }
@@ -314,7 +291,7 @@ impl ExportArgs {
     ///
     /// # Errors
     /// [`Error::Usage`] for a negative or non-finite number of seconds.
-    pub fn options(&self) -> Result<Option<crate::export::Options>> {
+    pub fn options(&self) -> Result<Option<mapf_sat::export::Options>> {
         let Some(dir) = &self.export else { return Ok(None) };
         for (flag, v) in [
             ("--export-min-seconds", self.export_min_seconds),
@@ -324,7 +301,7 @@ impl ExportArgs {
                 return Err(Error::Usage(format!("{flag} must be a non-negative number of seconds")));
             }
         }
-        Ok(Some(crate::export::Options {
+        Ok(Some(mapf_sat::export::Options {
             dir: dir.clone(),
             all: self.export_all,
             min_seconds: self.export_min_seconds,
@@ -345,7 +322,7 @@ pub struct CertifyArgs {
     #[arg(long, help_heading = "Certified bounds")]
     pub certify: bool,
     /// With --certify: the proof checker, rate (cargo install rate) or drat-trim.
-    #[arg(long, value_name = "CHECKER", default_value = crate::certify::checker::DEFAULT,
+    #[arg(long, value_name = "CHECKER", default_value = mapf_sat::certify::checker::DEFAULT,
           requires = "certify", help_heading = "Certified bounds")]
     pub certify_checker: String,
     /// With --certify: wall-clock limit for one proof check, in seconds (0: none).
@@ -365,12 +342,12 @@ impl CertifyArgs {
     /// # Errors
     /// [`Error::Checker`] if the checker is unknown or not installed, [`Error::Usage`]
     /// for a bad timeout.
-    pub fn options(&self) -> Result<Option<crate::certify::Options>> {
+    pub fn options(&self) -> Result<Option<mapf_sat::certify::Options>> {
         if !self.certify {
             return Ok(None);
         }
         let timeout = seconds("--certify-timeout", self.certify_timeout)?;
-        let checker = crate::certify::Checker::new(&self.certify_checker)?;
-        Ok(Some(crate::certify::Options { checker, timeout, temp_dir: None }))
+        let checker = mapf_sat::certify::Checker::new(&self.certify_checker)?;
+        Ok(Some(mapf_sat::certify::Options { checker, timeout, temp_dir: None }))
     }
 }

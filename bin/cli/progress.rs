@@ -1,7 +1,7 @@
 //! Progress on stderr: one line per iteration, and a live line while the solver runs
 //! when stderr is a terminal.
 
-use crate::plan::{Answer, Iteration};
+use mapf_sat::plan::{Answer, Iteration};
 use std::io::{IsTerminal, Write};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
