@@ -36,6 +36,7 @@ pub mod names;
 pub mod output;
 pub mod plan;
 pub mod render;
+pub mod rng;
 pub mod search;
 pub mod solver;
 pub mod validate;

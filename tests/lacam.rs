@@ -7,7 +7,7 @@ use crate::reference::{self as r, MODELS};
 use crate::util::fixture;
 use mapf_sat::distances::Distances;
 use mapf_sat::instance::{movingai, Origin};
-use mapf_sat::search::lacam::{solve, Found};
+use mapf_sat::search::planner::lacam::{solve, Found};
 use mapf_sat::{Agent, Graph, Instance, Model, Plan};
 use std::time::{Duration, Instant};
 

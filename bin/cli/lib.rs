@@ -3,7 +3,7 @@
 //! Everything the six binaries share and the library does not know: the flags and their
 //! help ([`args`], one module per command for the rest), the error every command can
 //! stop with and its exit code ([`error`], the table in [`mapf_sat::exit`]), signal
-//! handlers ([`signals`]), diagnostics and progress lines on stderr ([`diag`],
+//! handlers ([`signals`]), diagnostics and progress lines on stderr ([`diag`](mod@diag),
 //! [`progress`]). Each `bin/mapf-*.rs` parses its flags, calls its command's `run` and
 //! exits with [`finish`].
 #![deny(missing_docs)]

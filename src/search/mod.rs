@@ -1,30 +1,33 @@
-//! The search: from an instance to a plan and what it proves, by one of two engines.
+//! The search: from an instance to a plan and what it proves. This module owns the
+//! request ([`Config`]), what a run reports ([`Event`]) and ends with ([`Outcome`],
+//! [`Partial`], [`Error`]), and the plan file every front door writes of it
+//! ([`plan_file`]); the work is done by two sides that race:
 //!
-//! - [`engine`] (`--engine default`): independence detection over groups of agents,
-//!   each group solved on one incremental solver with lazy widening and lazy
-//!   conflicts, from a lower bound (docs/engine.md).
-//! - `classic` (`--engine classic`): the paper's loop, F(mu0 + Delta, Delta') for
-//!   Delta = 0, 1, 2, ... until the first SAT, each a new formula for any solver
-//!   (the measured baseline; `--export` uses it).
+//! - [`sat`], the side that proves: the default engine ([`sat::engine`], `--engine
+//!   default`: independence detection over groups of agents, each group on one
+//!   incremental solver with lazy widening and lazy conflicts, from a lower bound;
+//!   docs/engine.md) or the paper's loop (`--engine classic`: F(mu0 + Delta, Delta') for
+//!   Delta = 0, 1, 2, ... until the first SAT, a new formula each, for any solver; the
+//!   measured baseline, and what `--export` writes).
+//! - [`planner`], the side that finds plans: the constructive planner (LaCAM over PIBT)
+//!   and the neighbourhood search that makes its plan cheaper.
 //!
-//! Both keep the same guarantees: optimal plans are optimal, bounded ones within
-//! (1 + eps) of a proven lower bound, unbounded ones valid with a proven lower bound,
-//! makespan ones makespan-optimal; a limit ends the search with the lower bound proved
-//! so far and the best plan found ([`Partial`]), never with a wrong bound.
-//!
-//! Beside either engine, `anytime` runs the constructive planner ([`lacam`]) and the
-//! neighbourhood search that improves its plan ([`engine`]'s repair), sharing an
-//! [`incumbent::Incumbent`] with the engine: the best plan and the best bound, and the
-//! rule that stops the run as soon as the pair meets the algorithm's promise.
+//! `race` runs them together on the cores the run has, sharing an
+//! [`incumbent::Incumbent`] (the best plan, the best bound, and the rule that stops the
+//! run as soon as the pair meets the algorithm's promise). `reserve` is the table of
+//! planned positions both sides replan around. Every guarantee is the SAT side's:
+//! optimal plans are optimal, bounded ones within (1 + eps) of a proven lower bound,
+//! unbounded ones valid with a proven lower bound, makespan ones makespan-optimal; a
+//! limit ends the search with the lower bound proved so far and the best plan found
+//! ([`Partial`]), never with a wrong bound.
 
-mod anytime;
-mod classic;
-pub mod engine;
 pub mod incumbent;
-pub mod lacam;
-mod scatter;
+pub mod planner;
+mod race;
+mod reserve;
+pub mod sat;
 
-pub use engine::Techniques;
+pub use sat::engine::{Stats, Techniques};
 
 use crate::algorithm::{Algorithm, Eps};
 use crate::amo::Amo;
@@ -163,7 +166,7 @@ pub struct Outcome {
     /// Every iteration, the last one SAT.
     pub iterations: Vec<Iteration>,
     /// The default engine's counts (`None` for the classic loop).
-    pub engine: Option<engine::Stats>,
+    pub engine: Option<Stats>,
     /// Which iterations prove the lower bound.
     pub proof: Proof,
 }
@@ -252,7 +255,7 @@ pub enum Event<'a> {
 /// nothing and cost a process and a whole formula each, the default engine is the
 /// classic loop (the engine's many small calls measured slower there: docs/engine.md).
 /// Beside it the constructive planner and the neighbourhood search keep an incumbent
-/// (module `anytime`), which ends the run early once it meets the algorithm's promise and
+/// (module `race`), which ends the run early once it meets the algorithm's promise and
 /// is the best plan of a limit result.
 ///
 /// # Errors
@@ -266,78 +269,7 @@ pub fn run(
     mut progress: impl FnMut(Event<'_>) + Send,
 ) -> Result<Outcome> {
     let dist = Distances::new(instance)?;
-    anytime::run(instance, config, &dist, solver, &mut progress)
-}
-
-/// Runs the engine of `config` alone (the SAT side of [`anytime`]), with `incumbent`
-/// sharing its bounds and stopping it.
-fn sat_side(
-    instance: &Instance,
-    config: &Config,
-    dist: &Distances,
-    solver: &mut dyn Solve,
-    incumbent: &incumbent::Incumbent<'_>,
-    progress: &mut dyn FnMut(Event<'_>),
-) -> Result<Outcome> {
-    match engine_of(config) {
-        Engine::Classic => classic::run(instance, config, dist, solver, incumbent.cancel(), progress),
-        Engine::Default if config.refute => {
-            let started = std::time::Instant::now();
-            let mut outcome = engine::run(instance, dist, config, Some(incumbent), progress)?;
-            outcome.proof = refute(
-                instance,
-                config,
-                dist,
-                solver,
-                started,
-                outcome.lower_bound,
-                &mut outcome.iterations,
-                progress,
-            )?;
-            Ok(outcome)
-        }
-        Engine::Default => engine::run(instance, dist, config, Some(incumbent), progress),
-    }
-}
-
-/// Returns the engine that runs: the classic loop for a solver process.
-fn engine_of(config: &Config) -> Engine {
-    match config.engine {
-        Engine::Default if !crate::solver::in_process(&config.solver) => Engine::Classic,
-        e => e,
-    }
-}
-
-/// Solves the classic loop's formula at the bound `lower_bound` minus one and appends
-/// its iteration to `iterations`: an UNSAT answer proves the bound in one formula (any
-/// plan that costs less fits its windows and cost bound, as in [`classic`]'s docs).
-/// A SAT answer would contradict the engine's proof and is an error; a limit leaves the
-/// bound unproved, with the reason.
-#[allow(clippy::too_many_arguments)]
-fn refute(
-    instance: &Instance,
-    config: &Config,
-    dist: &Distances,
-    solver: &mut dyn Solve,
-    started: std::time::Instant,
-    lower_bound: u64,
-    iterations: &mut Vec<Iteration>,
-    progress: &mut dyn FnMut(Event<'_>),
-) -> Result<Proof> {
-    let base = if config.algorithm == Algorithm::Makespan { u64::from(dist.mu0()) } else { dist.xi0() };
-    let from = iterations.len();
-    let Some(delta) = lower_bound.checked_sub(base + 1) else { return Ok(Proof::From(from)) };
-    let delta = u32::try_from(delta).map_err(|_| Error::Limit("Delta overflowed".into()))?;
-    match classic::refute(instance, config, dist, solver, started, delta, progress) {
-        Ok(iteration) => {
-            iterations.push(iteration);
-            Ok(Proof::From(from))
-        }
-        Err(Error::Limit(reason)) => {
-            Ok(Proof::Missing(format!("no refutation of a cost below {lower_bound}: {reason}")))
-        }
-        Err(e) => Err(e),
-    }
+    race::run(instance, config, &dist, solver, &mut progress)
 }
 
 /// Which search runs.
@@ -370,7 +302,7 @@ pub struct Partial {
     /// The iterations answered, in Delta order.
     pub iterations: Vec<Iteration>,
     /// The default engine's counts (`None` for the classic loop).
-    pub engine: Option<engine::Stats>,
+    pub engine: Option<Stats>,
     /// Which iterations prove the lower bound.
     pub proof: Proof,
     /// The signal (SIGINT, SIGTERM, SIGHUP) that stopped the search, if one did.
@@ -437,27 +369,3 @@ impl From<Unreachable> for Error {
 
 /// The search's result type.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
-
-/// Returns the limit a solver call's time limit `e` stands for when it was what was left
-/// of `--timeout` (the run's clock started at `started`): the message names `--timeout`,
-/// not the call's own cap.
-fn timed_out(config: &Config, started: std::time::Instant, e: &SolverError) -> Option<Error> {
-    let t = config.timeout?;
-    // The call's cap ends a moment before the run's clock says so.
-    let reached = started.elapsed() + Duration::from_millis(50) >= t;
-    (e.is_limit() && reached).then(|| Error::Limit(timeout_reached(t)))
-}
-
-/// Returns the reason of a run stopped by `--timeout` `t`.
-fn timeout_reached(t: Duration) -> String {
-    format!("time limit reached (--timeout {} s)", t.as_secs_f64())
-}
-
-/// Returns a solver error as a limit (with the Delta it happened at, if one) or a failure.
-fn limit_or_failure(e: SolverError, delta: Option<u32>) -> Error {
-    match (e.is_limit(), delta) {
-        (true, Some(delta)) => Error::Limit(format!("at Delta = {delta}: {e}")),
-        (true, None) => Error::Limit(e.to_string()),
-        (false, _) => Error::Solver(e),
-    }
-}

@@ -8,12 +8,13 @@
 
 use super::collide::{collisions, Track};
 use super::formula::{band, Formula, Location};
-use super::reserve::{Others, Reservations};
+use super::formula::{Avoid, Others};
 use super::single;
 use super::{Context, Query};
 use crate::algorithm::Algorithm;
 use crate::graph::Vertex;
 use crate::plan::{self, Iteration};
+use crate::search::reserve::Reservations;
 use crate::search::{Error, Result};
 use crate::solver::incremental::{solve, Incremental, Verdict};
 use crate::solver::SolverError;
@@ -21,7 +22,7 @@ use std::time::Instant;
 
 /// A group: its agents (instance indices, in formula order), formula and solver, what
 /// is proved about it and its plan.
-pub(super) struct Group<'a> {
+pub(crate) struct Group<'a> {
     /// The agents (instance indices), in formula order.
     agents: Vec<usize>,
     /// The formula and its solver, made when the group first needs them.
@@ -274,12 +275,12 @@ impl<'a> Group<'a> {
         let (caps, bound) = self.room(ctx, room);
         let found = if self.single() {
             let near = band(ctx.excess.of(ctx.dist, self.agents[0]), caps[0]);
-            let avoid = reserved.select(others, &near, 0);
+            let avoid = Avoid::select(reserved, others, &near, 0);
             single::plan(ctx, self.agents[0], caps[0], Some(&avoid)).map(|p| vec![p])
         } else {
             let sat = self.sat(ctx)?;
             let selector = sat.formula.selector();
-            let avoid = reserved.select(others, &sat.formula.band(&caps), selector);
+            let avoid = Avoid::select(reserved, others, &sat.formula.band(&caps), selector);
             sat.formula.begin_avoid(avoid);
             let found = self.decide(ctx, &caps, bound);
             if let Some(sat) = &mut self.sat {

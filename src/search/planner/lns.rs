@@ -14,19 +14,20 @@
 //! 256x256 one). A repair is kept only if it is cheaper; every kept plan goes to the
 //! incumbent. The search starts by replanning every agent ([`Lns::restart`]).
 
-use super::group::Group;
-use super::reserve::{Others, Reservations};
 use super::sipp;
-use super::{formula, Context};
 use crate::algorithm::Algorithm;
 use crate::distances::Distances;
 use crate::graph::Vertex;
 use crate::instance::Instance;
 use crate::model::Model;
 use crate::plan::path_cost;
+use crate::rng::Rng;
 use crate::search::incumbent::Incumbent;
-use crate::search::Config;
-use crate::search::{Error, Result};
+use crate::search::reserve::Reservations;
+use crate::search::sat::engine::formula::{self, Others};
+use crate::search::sat::engine::group::Group;
+use crate::search::sat::engine::Context;
+use crate::search::{Config, Error, Result};
 use crate::solver::{Cancel, SolverError};
 use std::time::{Duration, Instant};
 
@@ -144,7 +145,7 @@ impl<'c, 'a> Lns<'c, 'a> {
             paths: Vec::new(),
             cost: 0,
             reserved: Reservations::default(),
-            rng: Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1),
+            rng: Rng::new(seed),
             weights: [1.0; 3],
             crossings,
             tabu: Default::default(),
@@ -297,7 +298,7 @@ impl<'c, 'a> Lns<'c, 'a> {
                 let delay = |a: usize| path_cost(&self.paths[a]).saturating_sub(u64::from(dist.xi0_of(a)));
                 let pick = (0..n)
                     .filter(|a| !self.tabu.contains(a) && delay(*a) > 0)
-                    .max_by_key(|&a| (delay(a), self.rng.next() % 1024));
+                    .max_by_key(|&a| (delay(a), self.rng.below(1024)));
                 let Some(a) = pick else {
                     self.tabu.clear();
                     return self.neighbourhood(Rule::Random, size);
@@ -452,33 +453,5 @@ impl<'c, 'a> Lns<'c, 'a> {
             }
         }
         Ok(best)
-    }
-}
-
-/// A small seeded generator (xorshift64*): the search's choices, reproducible per seed.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
-    }
-
-    /// Returns a number below `n` (n > 0).
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n as u64) as usize
-    }
-
-    /// Returns a number in [0, 1).
-    fn unit(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    fn shuffle<T>(&mut self, items: &mut [T]) {
-        for i in (1..items.len()).rev() {
-            items.swap(i, self.below(i + 1));
-        }
     }
 }

@@ -23,10 +23,17 @@
 //! locations: all of them eagerly, or (lazy conflicts) only where a decoded plan had a
 //! collision. A location activated later gets the clauses of the nodes already there.
 
-use super::counter::Counter;
+mod avoid;
+mod conflicts;
+
+pub(crate) use avoid::{Avoid, Others};
+pub(crate) use conflicts::Location;
+use conflicts::{Edge, Place};
+
 use super::FastMap;
-use crate::amo::{Amo, PAIRWISE_MAX};
+use crate::amo::Amo;
 use crate::cardinality::Cardinality;
+use crate::cardinality::Counter;
 use crate::cnf::Cnf;
 use crate::distances::{Distances, UNREACHABLE};
 use crate::graph::{Graph, Vertex};
@@ -47,7 +54,7 @@ fn edge_key(t: u32, u: Vertex, v: Vertex) -> u128 {
 /// Each agent's vertices on some start-goal walk, by d(s, v) + d(v, g) - xi0 (the
 /// lowest level of a node at v), computed once per run and shared by every group the
 /// agent is in.
-pub(super) struct Excess(Vec<std::cell::OnceCell<Vec<(u32, Vertex)>>>);
+pub(crate) struct Excess(Vec<std::cell::OnceCell<Vec<(u32, Vertex)>>>);
 
 impl Excess {
     /// Returns an empty cache for `agents` agents.
@@ -101,119 +108,6 @@ struct Agent<'a> {
 struct Node {
     var: i32,
     real: bool,
-}
-
-/// A move of an agent along an edge in one step: (local agent, from node, to node).
-type Move = (u32, i32, i32);
-
-/// What is known at a vertex and time: who can be there, and which clauses are written.
-#[derive(Default)]
-struct Place {
-    /// Real nodes here: (local agent, variable).
-    members: Vec<(u32, i32)>,
-    /// Whether vertex conflicts (and the goal owner's claim) are written here.
-    active: bool,
-    /// Members already in the at-most-one group.
-    in_amo: usize,
-    /// The ladder's "one of the earlier members is here", once the group outgrew pairs.
-    ladder: Option<i32>,
-    /// Members already given the goal owner's clause.
-    in_goal: usize,
-    /// Pebble model: whether following out of here (t -> t + 1) is forbidden.
-    follow: bool,
-    /// "Someone is here", for following.
-    occupied: Option<i32>,
-    /// Members already implying `occupied`.
-    in_occupied: usize,
-    /// Members of the next time's place already forbidden to enter.
-    entered: usize,
-}
-
-/// The moves along an edge in one step.
-#[derive(Default)]
-struct Edge {
-    /// Moves from the low end to the high end, and back.
-    up: Vec<Move>,
-    down: Vec<Move>,
-    active: bool,
-    /// Moves already paired (pairwise) or tied to `someone`.
-    done_up: usize,
-    done_down: usize,
-    /// "Someone moves up", once pairs would cost more clauses.
-    someone: Option<i32>,
-}
-
-/// Other groups' plans that a query must avoid (independence detection).
-pub(super) struct Avoid {
-    /// The query's selector: the clauses hold only when it is assumed.
-    selector: i32,
-    /// Per vertex, the times the other agents are there (before they park).
-    times: FastMap<Vertex, Vec<u32>>,
-    /// (t, v) the other agents enter (were elsewhere at t - 1).
-    entered: rustc_hash::FxHashSet<u64>,
-    /// Each other agent's goal and the time it arrives for good.
-    parked: FastMap<Vertex, u32>,
-    /// The other agents' moves: (t, from, to), between t and t + 1.
-    moves: rustc_hash::FxHashSet<(u32, Vertex, Vertex)>,
-}
-
-impl Avoid {
-    /// Returns an empty table for the query of `selector`.
-    pub fn new(selector: i32) -> Avoid {
-        Avoid {
-            selector,
-            times: FastMap::default(),
-            entered: Default::default(),
-            parked: FastMap::default(),
-            moves: Default::default(),
-        }
-    }
-
-    /// Records another agent at `v` at `t`, moved in from `from`.
-    pub fn occupy(&mut self, t: u32, v: Vertex, from: Option<Vertex>) {
-        self.times.entry(v).or_default().push(t);
-        if let Some(u) = from {
-            self.entered.insert(key(t, v));
-            self.moves.insert((t - 1, u, v));
-        }
-    }
-
-    /// Records another agent parked at `v` from `t` on.
-    pub fn park(&mut self, v: Vertex, t: u32) {
-        self.parked.insert(v, t);
-    }
-
-    /// Returns whether another agent is at `v` at `t` (on its way, or parked).
-    pub fn holds(&self, t: u32, v: Vertex) -> bool {
-        self.times.get(&v).is_some_and(|ts| ts.contains(&t))
-            || self.parked.get(&v).is_some_and(|&from| t >= from)
-    }
-
-    /// Returns whether another agent moves into `v` at `t`.
-    pub fn entered(&self, t: u32, v: Vertex) -> bool {
-        self.entered.contains(&key(t, v))
-    }
-
-    /// Returns whether another agent moves from `from` to `to` between `t` and `t + 1`.
-    pub fn moved(&self, t: u32, from: Vertex, to: Vertex) -> bool {
-        self.moves.contains(&(t, from, to))
-    }
-
-    /// Returns the times another agent is at `v` on its way (not parked).
-    pub fn times_at(&self, v: Vertex) -> &[u32] {
-        self.times.get(&v).map_or(&[], Vec::as_slice)
-    }
-}
-
-/// A collision in a decoded plan, as the location whose clauses rule it out.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub(super) enum Location {
-    /// Two agents at v at t (or one at a goal another is parked on).
-    Vertex(u32, Vertex),
-    /// Two agents swap along {u, v} between t and t + 1.
-    Swap(u32, Vertex, Vertex),
-    /// Pebble model: an agent enters v at t + 1, occupied at t.
-    Follow(u32, Vertex),
 }
 
 /// A model read back: each agent's path, and the agents that escaped.
@@ -440,199 +334,9 @@ impl<'a> Formula<'a> {
         }
     }
 
-    /// Returns the place (t, v), created with every clause due in eager mode.
-    fn place(&mut self, t: u32, v: Vertex) -> &mut Place {
-        let eager = !self.style.lazy;
-        let pebble = self.style.model == Model::Pebble;
-        self.places.entry(key(t, v)).or_insert_with(|| Place {
-            active: eager,
-            follow: eager && pebble,
-            ..Place::default()
-        })
-    }
-
     /// Returns the variable of agent `a`'s real node (v, t), if it has one.
     fn real(&self, a: usize, t: u32, v: Vertex) -> Option<i32> {
         self.agents[a].nodes.get(&key(t, v)).filter(|n| n.real).map(|n| n.var)
-    }
-
-    fn add_move(&mut self, a: usize, t: u32, from: Vertex, to: Vertex, x: i32, y: i32) {
-        let active = !self.style.lazy;
-        let edge =
-            self.edges.entry(edge_key(t, from, to)).or_insert_with(|| Edge { active, ..Edge::default() });
-        if from < to {
-            edge.up.push((a as u32, x, y));
-        } else {
-            edge.down.push((a as u32, x, y));
-        }
-        if self.style.model == Model::Standard {
-            self.sync_edge(edge_key(t, from, to));
-        }
-        if let Some(avoid) = &self.avoid {
-            if avoid.moves.contains(&(t, to, from)) {
-                let sel = avoid.selector;
-                self.cnf.add(&[-sel, -x, -y]);
-            }
-        }
-    }
-
-    /// Writes the vertex conflict clauses and the goal owner's claims of (t, v) that
-    /// are due.
-    fn sync_place(&mut self, t: u32, v: Vertex) {
-        let owner = self.owner.get(&v).copied();
-        let Some(place) = self.places.get_mut(&key(t, v)) else { return };
-        if !place.active {
-            return;
-        }
-        let (amo, cnf) = (self.style.amo, &mut self.cnf);
-        while place.in_amo < place.members.len() {
-            let x = place.members[place.in_amo].1;
-            let earlier = &place.members[..place.in_amo];
-            let pairs = match amo {
-                Amo::Pairwise => true,
-                Amo::Ladder => false,
-                Amo::BySize => place.in_amo < PAIRWISE_MAX,
-            };
-            if place.ladder.is_none() && pairs {
-                for &(_, m) in earlier {
-                    cnf.add(&[-x, -m]);
-                }
-            } else if !earlier.is_empty() {
-                let before = match place.ladder {
-                    Some(y) => y,
-                    None => {
-                        let y = cnf.fresh();
-                        for &(_, m) in earlier {
-                            cnf.add(&[-m, y]);
-                        }
-                        y
-                    }
-                };
-                cnf.add(&[-x, -before]);
-                let next = cnf.fresh();
-                cnf.add(&[-x, next]);
-                cnf.add(&[-before, next]);
-                place.ladder = Some(next);
-            }
-            place.in_amo += 1;
-        }
-        if let Some(o) = owner {
-            let o = o as usize;
-            let xi0 = self.agents[o].xi0;
-            let mut due = Vec::new();
-            while place.in_goal < place.members.len() {
-                let (b, x) = place.members[place.in_goal];
-                if b as usize != o && t >= xi0 {
-                    due.push(x);
-                }
-                place.in_goal += 1;
-            }
-            for x in due {
-                let c = self.cost(o, t);
-                self.cnf.add(&[-x, c]);
-            }
-        }
-        if self.style.model == Model::Pebble {
-            self.sync_follow(t, v);
-        }
-    }
-
-    /// Pebble model: writes the following clauses of the step t -> t + 1 at v that
-    /// are due.
-    fn sync_follow(&mut self, t: u32, v: Vertex) {
-        let next: Vec<(u32, i32)> = match self.places.get(&key(t + 1, v)) {
-            Some(p) => p.members.clone(),
-            None => Vec::new(),
-        };
-        let Some(place) = self.places.get_mut(&key(t, v)) else { return };
-        if !place.follow || place.members.is_empty() {
-            return;
-        }
-        let o = match place.occupied {
-            Some(o) => o,
-            None => {
-                let o = self.cnf.fresh();
-                place.occupied = Some(o);
-                o
-            }
-        };
-        while place.in_occupied < place.members.len() {
-            let (_, x) = place.members[place.in_occupied];
-            self.cnf.add(&[-x, o]);
-            place.in_occupied += 1;
-        }
-        let from = place.entered;
-        place.entered = next.len();
-        for &(b, y) in &next[from..] {
-            match self.agents[b as usize].nodes.get(&key(t, v)).filter(|n| n.real) {
-                Some(stay) => self.cnf.add(&[-y, -o, stay.var]),
-                None => self.cnf.add(&[-y, -o]),
-            }
-        }
-    }
-
-    /// Standard model: writes the swap clauses of an edge that are due.
-    fn sync_edge(&mut self, k: u128) {
-        let Some(edge) = self.edges.get_mut(&k) else { return };
-        if !edge.active || edge.up.is_empty() || edge.down.is_empty() {
-            return;
-        }
-        let cnf = &mut self.cnf;
-        let (up, down) = (edge.up.len(), edge.down.len());
-        if edge.someone.is_none() && up * down > up + down + 2 {
-            edge.someone = Some(cnf.fresh());
-            (edge.done_up, edge.done_down) = (0, 0);
-        }
-        match edge.someone {
-            Some(e) => {
-                for &(_, x, y) in &edge.up[edge.done_up..] {
-                    cnf.add(&[-x, -y, e]);
-                }
-                for &(_, x, y) in &edge.down[edge.done_down..] {
-                    cnf.add(&[-x, -y, -e]);
-                }
-            }
-            None => {
-                let pair = |cnf: &mut Cnf, f: &Move, b: &Move| {
-                    if f.0 != b.0 {
-                        cnf.add(&[-f.1, -f.2, -b.1, -b.2]);
-                    }
-                };
-                for f in &edge.up[edge.done_up..] {
-                    for b in &edge.down {
-                        pair(cnf, f, b);
-                    }
-                }
-                for b in &edge.down[edge.done_down..] {
-                    for f in &edge.up[..edge.done_up] {
-                        pair(cnf, f, b);
-                    }
-                }
-            }
-        }
-        (edge.done_up, edge.done_down) = (up, down);
-    }
-
-    /// Writes the clauses of `location` from now on (lazy conflicts).
-    pub fn activate(&mut self, location: Location) {
-        match location {
-            Location::Vertex(t, v) => {
-                self.place(t, v).active = true;
-                self.sync_place(t, v);
-            }
-            Location::Swap(t, u, v) => {
-                let k = edge_key(t, u, v);
-                self.edges.entry(k).or_default().active = true;
-                self.sync_edge(k);
-            }
-            Location::Follow(t, v) => {
-                // The follower's own node at (v, t) may be true off its path and excuse
-                // the entry ("staying"): the vertex conflict there rules that out.
-                self.activate(Location::Vertex(t, v));
-                self.place(t, v).follow = true;
-                self.sync_follow(t, v);
-            }
-        }
     }
 
     /// Returns the assumptions that cap every agent at `caps(a)` extra steps (its
@@ -669,67 +373,6 @@ impl<'a> Formula<'a> {
             near.extend(band(ag.by_excess, cap));
         }
         near
-    }
-
-    /// Starts a query that must avoid the others' plans in `avoid` (each agent staying
-    /// at its goal after its path); its clauses hold under the table's selector, which
-    /// [`Formula::assumptions`] assumes until [`Formula::end_avoid`].
-    pub fn begin_avoid(&mut self, avoid: Avoid) {
-        let selector = avoid.selector;
-        // Existing nodes and moves; later ones are checked as they become real.
-        let mut forbidden = Vec::new();
-        let pebble = self.style.model == Model::Pebble;
-        for ag in &self.agents {
-            for (&k, n) in ag.nodes.iter().filter(|(_, n)| n.real) {
-                let (t, v) = ((k >> 32) as u32, (k & 0xffff_ffff) as Vertex);
-                if avoid.holds(t, v)
-                    || (pebble && t > 0 && avoid.holds(t - 1, v))
-                    || (pebble && avoid.entered.contains(&key(t + 1, v)))
-                {
-                    forbidden.push(n.var);
-                }
-            }
-        }
-        for x in forbidden {
-            self.cnf.add(&[-selector, -x]);
-        }
-        let mut swaps = Vec::new();
-        for (&k, edge) in &self.edges {
-            let t = (k >> 64) as u32;
-            let (lo, hi) = (((k >> 32) & 0xffff_ffff) as Vertex, (k & 0xffff_ffff) as Vertex);
-            for &(_, x, y) in &edge.up {
-                if avoid.moves.contains(&(t, hi, lo)) {
-                    swaps.push((x, y));
-                }
-            }
-            for &(_, x, y) in &edge.down {
-                if avoid.moves.contains(&(t, lo, hi)) {
-                    swaps.push((x, y));
-                }
-            }
-        }
-        for (x, y) in swaps {
-            self.cnf.add(&[-selector, -x, -y]);
-        }
-        // An agent of ours parked on its goal blocks whoever passes later.
-        let mut parked = Vec::new();
-        for (a, ag) in self.agents.iter().enumerate() {
-            for &t in avoid.times.get(&ag.goal).into_iter().flatten().filter(|&&t| t >= ag.xi0) {
-                parked.push((a, t));
-            }
-        }
-        for (a, t) in parked {
-            let c = self.cost(a, t);
-            self.cnf.add(&[-selector, c]);
-        }
-        self.avoid = Some(avoid);
-    }
-
-    /// Ends the avoidance query: its clauses are retired for good.
-    pub fn end_avoid(&mut self) {
-        if let Some(avoid) = self.avoid.take() {
-            self.cnf.add(&[-avoid.selector]);
-        }
     }
 
     /// Reads the model `values` back: each agent's path through true nodes from its

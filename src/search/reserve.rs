@@ -1,10 +1,11 @@
-//! Where the groups' plans put their agents, kept up to date as plans change, so that a
-//! replan that must avoid other groups (independence detection) takes their positions
-//! from one table instead of rebuilding it from every path.
+//! Where planned paths put their agents, by vertex and time, kept up to date as plans
+//! change: the table both sides of a run read when one agent or group is replanned
+//! around everyone else. The SAT engine's independence detection selects the other
+//! groups' positions from it for a formula's avoidance clauses; the planner's
+//! safe-interval A* reads its safe intervals and its point queries.
 
-use super::formula::Avoid;
-use super::FastMap;
 use crate::graph::Vertex;
+use rustc_hash::FxHashMap as FastMap;
 
 /// One visit of a planned path to a vertex.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -15,27 +16,9 @@ struct Visit {
     from: Option<Vertex>,
 }
 
-/// Which groups a replan avoids.
-#[derive(Debug, Clone, Copy)]
-pub(super) enum Others {
-    /// Every group but this one.
-    AllBut(usize),
-    /// This group only.
-    Only(usize),
-}
-
-impl Others {
-    fn includes(self, owner: usize) -> bool {
-        match self {
-            Others::AllBut(g) => owner != g,
-            Others::Only(g) => owner == g,
-        }
-    }
-}
-
-/// Every group's planned positions, by vertex.
+/// Every owner's planned positions (an owner is a group, or one agent), by vertex.
 #[derive(Debug, Default)]
-pub(super) struct Reservations {
+pub(crate) struct Reservations {
     /// Per vertex, every visit before the visiting agent parks, in order of time.
     visits: FastMap<Vertex, Vec<Visit>>,
     /// Per vertex, when an agent arrives there for good, and its group.
@@ -85,19 +68,15 @@ impl Reservations {
         }
     }
 
-    /// Returns the positions of the `others` groups at the vertices `near` (and their
-    /// moves into them), as the table an avoiding query reads, with `selector`.
-    pub fn select(&self, others: Others, near: &rustc_hash::FxHashSet<Vertex>, selector: i32) -> Avoid {
-        let mut avoid = Avoid::new(selector);
-        for &v in near {
-            for visit in self.visits.get(&v).into_iter().flatten().filter(|x| others.includes(x.owner)) {
-                avoid.occupy(visit.t, v, visit.from);
-            }
-            if let Some(&(t, _)) = self.parked.get(&v).filter(|p| others.includes(p.1)) {
-                avoid.park(v, t);
-            }
-        }
-        avoid
+    /// Returns the visits of plans to `v` before their agents park, in time order: the
+    /// time, the owner, and where it moved in from if it did at that time.
+    pub fn visits(&self, v: Vertex) -> impl Iterator<Item = (u32, usize, Option<Vertex>)> + '_ {
+        self.visits.get(&v).into_iter().flatten().map(|x| (x.t, x.owner, x.from))
+    }
+
+    /// Returns when an agent parks at `v` for good, and its owner, if one does.
+    pub fn parked(&self, v: Vertex) -> Option<(u32, usize)> {
+        self.parked.get(&v).copied()
     }
 
     /// Returns the group at `v` at `t`, on its way or parked there.

@@ -18,7 +18,7 @@
 //! one at a time, only sooner. (An UNSAT answer would decide the smaller Deltas too;
 //! the window does not use that, so that `--jobs` never turns a failure into a plan.)
 
-use super::{costs, limit_or_failure, Config, Event, Guarantee, Outcome, Partial};
+use super::limit_or_failure;
 use crate::algorithm::Algorithm;
 use crate::decode::{self, VarMap};
 use crate::distances::Distances;
@@ -27,6 +27,7 @@ use crate::graph::Vertex;
 use crate::header;
 use crate::instance::Instance;
 use crate::plan::{self, Iteration};
+use crate::search::{costs, Config, Event, Guarantee, Outcome, Partial};
 use crate::search::{Error, Result};
 use crate::solver::{Answer, Cancel, Limits, Solve, SolverError};
 use std::collections::{BTreeMap, BTreeSet};
@@ -428,7 +429,7 @@ impl Search<'_> {
             mu0: self.dist.mu0(),
             iterations,
             engine: None,
-            proof: super::Proof::From(0),
+            proof: crate::search::Proof::From(0),
         }
     }
 }
@@ -450,7 +451,7 @@ impl Search<'_> {
             best: None,
             iterations,
             engine: None,
-            proof: super::Proof::From(0),
+            proof: crate::search::Proof::From(0),
             signal: None,
         }
     }

@@ -12,6 +12,7 @@
 //! of expanded vertices, so equal inputs give equal paths.
 
 use crate::graph::{Graph, Vertex};
+use crate::rng::Rng;
 use rustc_hash::FxHashMap;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -85,17 +86,12 @@ pub(super) fn paths(
     let mut used: Vec<Vertex> = Vec::new();
     let mut open = BinaryHeap::new();
     let mut order: Vec<usize> = (0..n).collect();
-    let mut state = seed | 1;
+    let mut rng = Rng::new(seed);
     let mut budget = BUDGET;
     let mut last_collisions = u64::MAX;
     for round in 0..ROUNDS {
-        // A seeded shuffle (xorshift), so each round plans in a new order.
-        for i in (1..n).rev() {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            order.swap(i, (state % (i as u64 + 1)) as usize);
-        }
+        // A seeded shuffle, so each round plans in a new order.
+        rng.shuffle(&mut order);
         let mut collisions = 0u64;
         for &a in &order {
             let (start, goal, dist) = (starts[a], goals[a], tables[a]);

@@ -1,7 +1,7 @@
 //! One run with an incumbent: the SAT side (the default engine or the classic loop) on
 //! the calling thread, and beside it, on `jobs - 1` threads of their own (at least one),
-//! the constructive planner ([`super::lacam`]) for a first plan and the neighbourhood
-//! search ([`super::engine::improve`]) that makes it cheaper. They share an
+//! the constructive planner ([`lacam`]) for a first plan and the neighbourhood
+//! search ([`planner::lns::improve`]) that makes it cheaper. They share an
 //! [`Incumbent`]: the best plan, the best lower bound, and the rule that stops the run.
 //!
 //! What each algorithm's SAT side solves and when the run stops (docs/engine.md,
@@ -23,9 +23,9 @@
 //! space proves the instance unsolvable.
 
 use super::incumbent::{Incumbent, Target};
-use super::{
-    costs, engine, engine_of, lacam, sat_side, Config, Engine, Event, Guarantee, Outcome, Partial, Proof,
-};
+use super::planner::{self, lacam};
+use super::sat::{self, engine_of};
+use super::{costs, Config, Engine, Event, Guarantee, Outcome, Partial, Proof};
 use crate::algorithm::Algorithm;
 use crate::distances::Distances;
 use crate::instance::Instance;
@@ -116,7 +116,7 @@ pub(super) fn run(
             }
             emit(event);
         };
-        let searched = sat_side(instance, &sat_config, dist, solver, &incumbent, &mut forward);
+        let searched = sat::run(instance, &sat_config, dist, solver, &incumbent, &mut forward);
         // A limit of the SAT side's own (--max-delta, a solver's) leaves the time limit:
         // the helpers' first plan, or their proof that none exists, is still to come.
         if matches!(searched, Err(Error::Stopped(_))) && !incumbent.met() {
@@ -221,7 +221,7 @@ fn helper(
         met_at.set(Some(since));
         now < since * 2.0 + POLISH
     };
-    let improved = engine::improve(instance, dist, config, incumbent, halt, &keep_going, seed);
+    let improved = planner::lns::improve(instance, dist, config, incumbent, halt, &keep_going, seed);
     if incumbent.met() {
         incumbent.cancel().raise();
     }

@@ -9,8 +9,8 @@
 //! moving into a vertex someone leaves at that step nor out of one someone enters, and
 //! done at the goal only in its last safe interval (nobody comes there later).
 
-use super::reserve::Reservations;
 use crate::graph::{Graph, Vertex};
+use crate::search::reserve::Reservations;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
@@ -117,7 +117,7 @@ fn unwind(states: &[State], i: usize) -> Vec<Vertex> {
 mod tests {
     use super::{path, Query};
     use crate::graph::Graph;
-    use crate::search::engine::reserve::Reservations;
+    use crate::search::reserve::Reservations;
 
     #[test]
     fn waits_out_a_swap_and_follows_only_in_the_standard_model() {
