@@ -108,22 +108,12 @@ fn jobs_give_the_plan_of_one_at_a_time() {
 pub fn config(algorithm: Algorithm, model: Model, max_delta: Option<u32>) -> Config {
     Config {
         algorithm,
-        eps: Eps::ZERO,
         model,
-        amo: Default::default(),
-        one_position: false,
-        cardinality: Default::default(),
-        timeout: None,
-        solver_timeout: None,
         max_delta,
-        max_clauses: mapf_sat::encode::DEFAULT_MAX_CLAUSES,
         jobs: 2,
         command: vec!["test".into()],
-        refute: false,
-        anytime: false,
         engine: mapf_sat::search::Engine::Classic,
-        techniques: Default::default(),
-        solver: "embedded".into(),
+        ..Config::default()
     }
 }
 

@@ -16,21 +16,13 @@ pub fn config(algorithm: Algorithm, model: Model, techniques: Techniques) -> Con
         algorithm,
         eps: if algorithm == Algorithm::Bounded { "0.2".parse().expect("eps") } else { Eps::ZERO },
         model,
-        amo: Default::default(),
-        one_position: false,
-        cardinality: None,
         // Tiny instances take milliseconds: a run that takes seconds is a bug, reported as one.
         timeout: Some(std::time::Duration::from_secs(60)),
-        solver_timeout: None,
-        max_delta: None,
-        max_clauses: mapf_sat::encode::DEFAULT_MAX_CLAUSES,
         jobs: 1,
         command: vec!["test".into()],
-        refute: false,
-        anytime: false,
         engine: Engine::Default,
         techniques,
-        solver: "embedded".into(),
+        ..Config::default()
     }
 }
 

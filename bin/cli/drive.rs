@@ -126,6 +126,10 @@ pub struct Args {
     /// planner threads beside the SAT search.
     #[arg(long)]
     anytime: bool,
+    /// Seed of the constructive planner's and the neighbourhood search's random choices
+    /// (planner thread k draws from seed + k).
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    seed: u64,
     /// No progress lines on stderr.
     #[arg(long, short = 'q')]
     quiet: bool,
@@ -175,6 +179,7 @@ impl Args {
             solver: self.solver.clone(),
             refute: self.certify.certify,
             anytime: self.anytime,
+            seed: self.seed,
         })
     }
 }

@@ -104,12 +104,13 @@ def solve(
     max_delta: Optional[int] = None,
     anytime: bool = False,
     planner: bool = True,
+    seed: int = 0,
 ) -> Result:
     """Runs the MDD-SAT search. The GIL is released; Ctrl-C raises KeyboardInterrupt
     within a second; a timeout gives a "limit" result with the best plan found (if
     any) and the proven lower bound. anytime: keep improving the plan until the
     timeout or a proven optimum. planner=False: the SAT search alone, the same
-    answer every run. Raises ValueError for unknown
+    answer every run. seed: the planner's random choices. Raises ValueError for unknown
     keyword values, SolverError when the solver fails."""
 
 def validate(

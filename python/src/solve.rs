@@ -152,13 +152,13 @@ struct Searched {
 /// ({} stands for the formula file). model: "standard" or "pebble". anytime: keep
 /// improving the plan until the timeout or a proven optimum (mapf-drive --anytime).
 /// planner: False runs the SAT search alone, the same answer every run
-/// (mapf-drive --no-planner).
+/// (mapf-drive --no-planner). seed: the planner's random choices (mapf-drive --seed).
 ///
 /// The GIL is released while the search runs; Ctrl-C stops it within a second and
 /// raises KeyboardInterrupt. Raises ValueError for unknown keyword values, SolverError
 /// when the solver fails.
 #[pyfunction]
-#[pyo3(signature = (instance, algorithm = "optimal", eps = None, timeout = None, solver = None, model = "standard", *, max_delta = None, anytime = false, planner = true))]
+#[pyo3(signature = (instance, algorithm = "optimal", eps = None, timeout = None, solver = None, model = "standard", *, max_delta = None, anytime = false, planner = true, seed = 0))]
 #[allow(clippy::too_many_arguments)]
 pub fn solve(
     py: Python<'_>,
@@ -171,6 +171,7 @@ pub fn solve(
     max_delta: Option<u32>,
     anytime: bool,
     planner: bool,
+    seed: u64,
 ) -> PyResult<SolveResult> {
     if anytime && !planner {
         return Err(PyValueError::new_err("anytime=True needs the planner (planner=True)"));
@@ -198,6 +199,7 @@ pub fn solve(
         max_delta,
         command: vec!["mapf_sat.solve".to_owned()],
         anytime,
+        seed,
         ..Config::default()
     };
     let inner = Arc::clone(&instance.inner);

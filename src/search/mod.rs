@@ -87,6 +87,9 @@ pub struct Config {
     /// Keep improving the plan until the time limit or a proven optimum, whatever the
     /// algorithm would have stopped at (`--anytime`).
     pub anytime: bool,
+    /// The planner's seed: its k-th thread draws its random choices from the stream of
+    /// `seed + k` ([`crate::rng`]; `--seed`).
+    pub seed: u64,
 }
 
 impl Default for Config {
@@ -111,6 +114,7 @@ impl Default for Config {
             command: Vec::new(),
             refute: false,
             anytime: false,
+            seed: 0,
         }
     }
 }

@@ -96,7 +96,7 @@ pub(super) fn run(
                         halt,
                         unsolvable,
                         started,
-                        k as u64,
+                        config.seed.wrapping_add(k as u64),
                         improve && k == 0,
                     )
                 })
