@@ -1,11 +1,12 @@
 //! `mapf-drive --export`: the files around the optimum, their names and cleanliness,
-//! the manifest and its GBD hashes, the hardness window, merging runs, and the xz
-//! files as the system's `xz` reads them.
+//! the manifest and its GBD hashes, the hardness window, merging runs (also runs at
+//! the same time into one folder), and the xz files as the system's `xz` reads them.
 
-use crate::util::{bin, kissat, require_solver, run, strict_dimacs};
+use crate::util::{bin, fixture, kissat, require_solver, run, stderr, strict_dimacs};
 use mapf_sat::export::{hash, write_xz, Entry, Manifest};
 use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::process::{Command, Stdio};
+use std::time::Duration;
 
 /// random-32-32-10-random-1 with 20 agents: Delta 0 is UNSAT, Delta 1 SAT (README).
 const SCEN: &str = "fixtures/random-32-32-10-random-1.scen";
@@ -269,4 +270,47 @@ fn output_to_a_fifo_or_device_writes_into_it_instead_of_replacing_it() {
     use std::os::unix::fs::FileTypeExt;
     assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo(), "the FIFO is still a FIFO");
     assert_eq!(files(dir.path()), ["out.fifo"], "no temp file left beside it");
+}
+
+#[test]
+fn two_exports_into_one_folder_lose_no_manifest_entry() {
+    let dir = tempfile::tempdir().unwrap();
+    let fam = dir.path().join("fam");
+    std::fs::create_dir(&fam).unwrap();
+    let scen = fixture("random-32-32-10-random-1.scen").display().to_string();
+    let export = |k: &str| {
+        bin("mapf-drive")
+            .args(["--scen", &scen, "--agents", k, "-q", "--export"])
+            .arg(&fam)
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    // While someone holds the folder's lock, a run waits for it before merging.
+    let folder = std::fs::File::open(&fam).unwrap();
+    // SAFETY: flock on a descriptor we own.
+    assert_eq!(unsafe { libc::flock(std::os::unix::io::AsRawFd::as_raw_fd(&folder), libc::LOCK_EX) }, 0);
+    let waiting = export("20");
+    std::thread::sleep(Duration::from_millis(1500));
+    assert!(!fam.join("manifest.json").exists(), "merged without the lock");
+    drop(folder);
+    let o = waiting.wait_with_output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains(&format!("mapf-drive: waiting for {}'s lock", fam.display())),
+        "{}",
+        stderr(&o)
+    );
+    // Runs at the same time: every run's entries are in the manifest.
+    let runs: Vec<_> = ["5", "10", "15", "25"].into_iter().map(export).collect();
+    for r in runs {
+        let o = r.wait_with_output().unwrap();
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let manifest = mapf_sat::export::Manifest::read(&fam).unwrap();
+    let mut ks: Vec<u64> = manifest.entries.iter().map(|e| e.agents).collect();
+    ks.sort_unstable();
+    ks.dedup();
+    assert_eq!(ks, [5, 10, 15, 20, 25], "{:?}", manifest.entries.iter().map(|e| &e.file).collect::<Vec<_>>());
 }

@@ -14,7 +14,7 @@ mod bad_input;
 mod drive;
 // encode: snapshots and semantic checks of the formulas.
 mod encode;
-// export: mapf-drive --export, the files, the manifest, the GBD hash.
+// export: mapf-drive --export, the files, the manifest (runs sharing a folder too), the GBD hash.
 mod export;
 // certify: mapf-drive --certify with real solvers and checkers, tampered proofs.
 mod certify;

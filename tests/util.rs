@@ -41,6 +41,11 @@ pub fn run(cmd: &mut Command, stdin: &[u8]) -> Output {
     out
 }
 
+/// Returns a process's stderr as text.
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
 /// Returns whether `solver` is on PATH. Under CI=true a missing solver fails the test
 /// (CI installs every solver); elsewhere the caller may skip, and a note is printed.
 pub fn require_solver(solver: &str) -> bool {

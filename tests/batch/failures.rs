@@ -1,0 +1,164 @@
+//! Rows that crash, hang or run out of memory are rows; a malformed list is refused
+//! before anything runs; a write error is clear and keeps the rows written.
+
+use super::{answers, batch, write_list, SCEN};
+use crate::util::{bin, fixture, stderr};
+use std::path::PathBuf;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+#[test]
+fn crashes_hangs_and_memory_blow_ups_are_rows() {
+    let dir = tempfile::tempdir().unwrap();
+    let scen = fixture(SCEN);
+    let list = dir.path().join("list.csv");
+    std::fs::write(
+        &list,
+        format!(
+            // The default engine plans K = 5 without a solver call: the crash needs the classic loop.
+            "scen,agents,solver,args\n{s},20,,\n{s},5,fixtures/fake-solver segv {{}},--engine classic\n{h},2,,\n",
+            s = scen.display(),
+            h = fixture("tiny/hang.scen").display()
+        ),
+    )
+    .unwrap();
+    let out = dir.path().join("r.csv");
+    let t0 = Instant::now();
+    let o = bin("mapf-batch")
+        .args([
+            list.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "-j",
+            "4",
+            "--timeout",
+            "1",
+            "--memory",
+            "150",
+        ])
+        .args(["--drive", fixture("fake-drive").to_str().unwrap()])
+        .env("REAL_MAPF_DRIVE", env!("CARGO_BIN_EXE_mapf-drive"))
+        .stdin(Stdio::null())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let elapsed = t0.elapsed();
+    assert!(elapsed < Duration::from_secs(14), "took {elapsed:?}");
+    let text = std::fs::read_to_string(&out).unwrap();
+    let rows = mapf_sat::batch::results::parse(&text, "r.csv").unwrap();
+    let find = |k: usize| rows.iter().find(|r| r.key.agents == k).unwrap();
+    assert_eq!(find(20).outcome.status().word(), "solved");
+    let crash = &find(5).outcome;
+    assert_eq!((crash.status().word(), crash.message.contains("signal 11")), ("error", true), "{crash:?}");
+    let hang = &find(2).outcome;
+    assert_eq!((hang.status().word(), hang.limit.as_str()), ("limit", "time"), "{hang:?}");
+    assert!(hang.wall_seconds >= 7.0, "killed before --timeout + 5 s: {hang:?}");
+    // K = 60 needs more than 100 MiB of address space in the classic loop (the default
+    // engine's formulas are smaller), K = 20 much less.
+    let out = dir.path().join("m.csv");
+    let scen = scen.to_str().unwrap();
+    let o = batch(&[
+        "--scen",
+        scen,
+        "--agents",
+        "20:60:40",
+        "--all-rungs",
+        "--args",
+        "--engine classic",
+        "--memory",
+        "100",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&out).unwrap();
+    let rows = mapf_sat::batch::results::parse(&text, "m.csv").unwrap();
+    assert_eq!(rows[0].outcome.status().word(), "solved", "{rows:?}");
+    let memory = &rows[1].outcome;
+    assert_eq!((memory.status().word(), memory.limit.as_str()), ("limit", "memory"), "{memory:?}");
+    // Which allocation fails varies (the heap's, a new thread's signal stack): the row
+    // says the limit and quotes it.
+    assert!(memory.message.starts_with("out of memory at --memory 100 MiB: "), "{memory:?}");
+}
+
+#[test]
+fn a_malformed_list_is_refused_before_anything_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let scen = fixture(SCEN);
+    let cases = [
+        (format!("scen,agents,colour\n{},5,red\n", scen.display()), "list.csv:1: unknown column \"colour\""),
+        (format!("scen,agents\n{s},5\n{s},5x\n", s = scen.display()), "list.csv:3: agents: expected K"),
+        (
+            format!("scen,agents\n{},5\nno-such.scen,5\n", scen.display()),
+            "list.csv:3: cannot use this instance",
+        ),
+        (format!("scen,agents\n{},999\n", scen.display()), "list.csv:2: K = 999, but"),
+        // The runner reads mapf-drive's JSON and passes -q: a row may not change either.
+        (
+            format!("scen,agents,args\n{},5,--format lacam\n", scen.display()),
+            "list.csv:2: extra flags may not set --format",
+        ),
+        (format!("scen,agents,args\n{},5,-q\n", scen.display()), "list.csv:2: extra flags may not set -q"),
+        // mapf-batch's --memory sets the child's.
+        (
+            format!("scen,agents,args\n{},5,--memory 64\n", scen.display()),
+            "list.csv:2: extra flags may not set --memory",
+        ),
+    ];
+    for (text, want) in cases {
+        let list = dir.path().join("list.csv");
+        std::fs::write(&list, text).unwrap();
+        let out = dir.path().join("r.csv");
+        let o = batch(&[list.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "{want}: {}", stderr(&o));
+        assert!(stderr(&o).contains(want), "{want}: {}", stderr(&o));
+        assert!(!out.exists(), "{want}: a results file was written");
+    }
+}
+
+#[test]
+fn a_write_error_is_clear_and_keeps_the_rows_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let list = write_list(dir.path());
+    let o = batch(&[list.to_str().unwrap(), "-o", "/dev/full"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("mapf-batch: error: /dev/full: No space left on device"), "{}", stderr(&o));
+
+    // A small tmpfs that fills up after a few rows.
+    let mnt = dir.path().join("small");
+    std::fs::create_dir(&mnt).unwrap();
+    let mounted =
+        Command::new("mount").args(["-t", "tmpfs", "-o", "size=8k"]).arg("tmpfs").arg(&mnt).output();
+    if !mounted.as_ref().is_ok_and(|m| m.status.success()) {
+        assert!(
+            std::env::var("CI").as_deref() != Ok("true"),
+            "cannot mount a tmpfs (needs root): {mounted:?}"
+        );
+        eprintln!("note: cannot mount a tmpfs (needs root); the disk-full test skipped");
+        return;
+    }
+    struct Unmount(PathBuf);
+    impl Drop for Unmount {
+        fn drop(&mut self) {
+            let _ = Command::new("umount").arg(&self.0).status();
+        }
+    }
+    let _unmount = Unmount(mnt.clone());
+    // One of the two pages taken, so the results file gets one page: about 20 rows.
+    std::fs::write(mnt.join("filler"), vec![b'x'; 4096]).unwrap();
+    let big = dir.path().join("big.csv");
+    let scen = fixture("tiny/pocket.scen");
+    let mut text = String::from("scen,agents,algorithm,solver\n");
+    for solver in ["embedded", "kissat", "cadical", "minisat", "embedded --x", "a", "b", "c"] {
+        for algorithm in ["optimal", "unbounded", "makespan"] {
+            text.push_str(&format!("{},1:2,{algorithm},{solver}\n", scen.display()));
+        }
+    }
+    std::fs::write(&big, text).unwrap();
+    let out = mnt.join("r.csv");
+    let o = batch(&[big.to_str().unwrap(), "-o", out.to_str().unwrap(), "--all-rungs"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains(&format!("{}: No space left on device", out.display())), "{}", stderr(&o));
+    let kept = answers(&out);
+    assert!(kept.len() >= 5 && kept.len() < 48, "{} rows kept", kept.len());
+}
