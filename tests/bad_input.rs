@@ -1,8 +1,11 @@
 //! bad_input: every malformed instance, and every misuse of the plan formats and
 //! pictures, gets one line naming file, line and defect, a non-zero exit, no panic and no
-//! output file.
+//! output file. Numbers too large for a flag are refused before any work, a corrupt
+//! formula header is named at its line, an empty results file is refused, and a
+//! byte-order mark is no defect.
 
-use crate::util::{bin, run};
+use crate::util::{bin, fixture, output, run, stderr, MAP, SCEN};
+use std::process::Stdio;
 
 /// (arguments after the binary, expected exit code); messages are snapshotted.
 const CASES: &[(&[&str], i32)] = &[
@@ -126,4 +129,136 @@ fn each_misuse_of_formats_and_pictures_names_its_defect() {
     }
     assert_eq!(std::fs::read_dir(dir.path()).expect("dir").count(), 0, "temp files left behind");
     insta::assert_snapshot!("plan-format-and-picture-messages", report);
+}
+
+#[test]
+fn a_huge_timeout_is_refused_not_a_panic() {
+    for flag in ["--timeout", "--solver-timeout"] {
+        let o = output(bin("mapf-drive").args(["--map", MAP, "--scen", SCEN, "-k", "3", flag, "1e20"]));
+        assert_eq!(o.status.code(), Some(2), "{flag}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains(&format!("{flag} 100000000000000000000 is more than 1e9 seconds")),
+            "{}",
+            stderr(&o)
+        );
+    }
+    let o = output(bin("mapf-drive").args([
+        "--map",
+        MAP,
+        "--scen",
+        SCEN,
+        "-k",
+        "3",
+        "--certify",
+        "--certify-timeout",
+        "1e20",
+    ]));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--certify-timeout 100000000000000000000 is more than"), "{}", stderr(&o));
+    let dir = tempfile::tempdir().unwrap();
+    let o = output(
+        bin("mapf-batch")
+            .args(["--scen", SCEN, "--agents", "2", "--timeout", "1e20", "-o"])
+            .arg(dir.path().join("r.csv")),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--timeout 100000000000000000000 is more than"), "{}", stderr(&o));
+}
+
+#[test]
+fn a_huge_makespan_or_delta_is_refused_before_allocation() {
+    for b in ["mapf-encode", "mapf-decode"] {
+        let o = output(bin(b).args(["--map", MAP, "--scen", SCEN, "-k", "3", "--makespan", "4294967295"]));
+        assert_eq!(o.status.code(), Some(4), "{b}: {}", stderr(&o));
+        assert!(stderr(&o).contains("above --max-clauses"), "{b}: {}", stderr(&o));
+        let o = output(bin(b).args(["--map", MAP, "--scen", SCEN, "-k", "3", "--delta", "4294967295"]));
+        assert_eq!(o.status.code(), Some(2), "{b}: {}", stderr(&o));
+        assert!(stderr(&o).contains("--delta 4294967295 is too large"), "{b}: {}", stderr(&o));
+    }
+    // Delta alone, under an explicit makespan: every window is the whole horizon.
+    let o = output(bin("mapf-encode").args([
+        "--map",
+        MAP,
+        "--scen",
+        SCEN,
+        "-k",
+        "3",
+        "--makespan",
+        "100000",
+        "--delta",
+        "4294967295",
+    ]));
+    assert_eq!(o.status.code(), Some(4), "{}", stderr(&o));
+}
+
+#[test]
+fn a_corrupt_header_is_bad_input_at_its_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let cnf = dir.path().join("f.cnf");
+    let o = output(bin("mapf-encode").args(["--map", MAP, "--scen", SCEN, "-k", "2", "-o"]).arg(&cnf));
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&cnf).unwrap();
+    let ans = dir.path().join("ans");
+    std::fs::write(&ans, "s UNSATISFIABLE\n").unwrap();
+    let decode = |text: &str| {
+        let bad = dir.path().join("bad.cnf");
+        std::fs::write(&bad, text).unwrap();
+        output(bin("mapf-decode").arg("--cnf").arg(&bad).arg(&ans))
+    };
+    // Vertex 99999 in the first layer line.
+    let (no, first) = text.lines().enumerate().find(|(_, l)| l.starts_with("c layer 0 0 ")).unwrap();
+    let mut words: Vec<&str> = first.split(' ').collect();
+    *words.last_mut().unwrap() = "99999";
+    let o = decode(&text.replacen(first, &words.join(" "), 1));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains(&format!("bad.cnf:{}: layer 0 of agent 0 names vertex 99999", no + 1)),
+        "{}",
+        stderr(&o)
+    );
+    // Agent 1's last layer line removed.
+    let last = text.lines().rfind(|l| l.starts_with("c layer 1 ")).unwrap();
+    let o = decode(&text.replacen(&format!("{last}\n"), "", 1));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("layer lines are missing"), "{}", stderr(&o));
+}
+
+#[test]
+fn an_empty_file_is_no_results_file_and_a_bom_is_accepted_everywhere() {
+    let dir = tempfile::tempdir().unwrap();
+    let empty = dir.path().join("empty.csv");
+    std::fs::write(&empty, "").unwrap();
+    let o = output(bin("mapf-batch").arg("merge").arg(&empty));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("empty: not a mapf-batch results file"), "{}", stderr(&o));
+    let bom = |from: &str, name: &str| {
+        let p = dir.path().join(name);
+        let mut bytes = "\u{feff}".as_bytes().to_vec();
+        bytes.extend(std::fs::read(from).unwrap());
+        std::fs::write(&p, bytes).unwrap();
+        p
+    };
+    let map = bom(MAP, "empty-8-8.map");
+    let scen = bom(SCEN, "s.scen");
+    let o = output(
+        bin("mapf-encode")
+            .arg("--map")
+            .arg(&map)
+            .arg("--scen")
+            .arg(&scen)
+            .args(["-k", "2"])
+            .stdout(Stdio::null()),
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let graph = bom("fixtures/square-graph.json", "g.json");
+    let o = output(bin("mapf-encode").arg("--graph").arg(&graph).stdout(Stdio::null()));
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let list = dir.path().join("l.csv");
+    std::fs::write(
+        &list,
+        format!("\u{feff}map,scen,agents\n,{},2\n", fixture("empty-8-8-random-1.scen").display()),
+    )
+    .unwrap();
+    let o = output(bin("mapf-batch").arg(&list).args(["-q", "-o"]).arg(dir.path().join("r.csv")));
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
 }

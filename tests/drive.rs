@@ -2,12 +2,13 @@
 //! preset, the suboptimal algorithms' guarantees, exit codes), and the Unix pipeline
 //! mapf-encode | solver | mapf-decode | mapf-validate on real solver processes.
 
-use crate::util::{bin, require_solver, run};
+use crate::util::{bin, output, require_solver, run, stderr};
 use mapf_sat::algorithm::{Algorithm, Eps};
 use mapf_sat::instance::movingai;
 use mapf_sat::search::{self, Config};
 use mapf_sat::{Embedded, Model};
 use serde_json::Value;
+use std::process::Stdio;
 
 /// Runs mapf-drive with `args` and returns (exit code, plan JSON, stderr).
 fn drive(args: &[&str]) -> (i32, Option<Value>, String) {
@@ -358,6 +359,25 @@ fn a_limit_still_reports_the_proven_lower_bound() {
         let stdout = String::from_utf8_lossy(&out.stdout);
         assert_eq!(out.status.code(), Some(1), "{stdout}");
         assert!(stdout.starts_with("invalid: no plan: the run stopped at a limit"), "{stdout}");
+    }
+}
+
+#[test]
+fn a_timeout_is_named_as_the_timeout_not_the_calls_cap() {
+    // Both engines, no planner (its incumbent could end the run first).
+    for engine in ["default", "classic"] {
+        let args = [
+            "--scen",
+            "fixtures/random-32-32-10-random-1.scen",
+            "-k",
+            "150",
+            "--timeout",
+            "1",
+            "--no-planner",
+        ];
+        let o = output(bin("mapf-drive").args(args).args(["--engine", engine]).stdout(Stdio::null()));
+        assert_eq!(o.status.code(), Some(4), "{}", stderr(&o));
+        assert!(stderr(&o).contains("time limit reached (--timeout 1 s)"), "{engine}: {}", stderr(&o));
     }
 }
 

@@ -1,7 +1,7 @@
 //! encode: the formulas, pinned by snapshots and checked against known optima and the
 //! independent reference solver.
 
-use crate::util::{bin, fixture, kissat, require_solver, run, strict_dimacs};
+use crate::util::{bin, fixture, kissat, output, require_solver, run, stderr, strict_dimacs, MAP, SCEN};
 use mapf_sat::algorithm::{Algorithm, Eps};
 use mapf_sat::amo::Amo;
 use mapf_sat::cardinality::Cardinality;
@@ -9,6 +9,7 @@ use mapf_sat::distances::Distances;
 use mapf_sat::encode::{self, Encoding, Family, Params};
 use mapf_sat::instance::{movingai, Instance};
 use mapf_sat::Model;
+use std::process::Stdio;
 
 /// Runs mapf-encode with `args` and returns its DIMACS, with argv[0] made stable.
 fn encode_cli(args: &[&str]) -> String {
@@ -176,6 +177,17 @@ fn eps_bound_and_dropped_counter() {
     assert!(!enc.bounded);
     assert_eq!(enc.family(Family::Cost).clauses, 0);
     assert_eq!(enc.family(Family::Bound).clauses, 0);
+}
+
+#[test]
+fn eps_reads_the_same_on_the_command_line_as_in_plans() {
+    let o = output(
+        bin("mapf-encode")
+            .args(["--map", MAP, "--scen", SCEN, "-k", "2", "--eps", "1e-5"])
+            .stdout(Stdio::piped()),
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("c param algorithm bounded"));
 }
 
 #[test]

@@ -6,7 +6,7 @@ use crate::util::{bin, fixture, kissat, require_solver, run, stderr, strict_dima
 use mapf_sat::export::{hash, write_xz, Entry, Manifest};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 /// random-32-32-10-random-1 with 20 agents: Delta 0 is UNSAT, Delta 1 SAT (README).
 const SCEN: &str = "fixtures/random-32-32-10-random-1.scen";
@@ -313,4 +313,51 @@ fn two_exports_into_one_folder_lose_no_manifest_entry() {
     ks.sort_unstable();
     ks.dedup();
     assert_eq!(ks, [5, 10, 15, 20, 25], "{:?}", manifest.entries.iter().map(|e| &e.file).collect::<Vec<_>>());
+}
+
+#[test]
+fn an_interrupted_export_says_what_it_kept() {
+    let dir = tempfile::tempdir().unwrap();
+    let pidfile = dir.path().join("pid");
+    let export = dir.path().join("export");
+    let child = bin("mapf-drive")
+        .args([
+            "--scen",
+            "fixtures/tiny/pocket.scen",
+            "--solver",
+            "fixtures/fake-solver plan {}",
+            "-j",
+            "1",
+            "--export",
+        ])
+        .arg(&export)
+        .env("FAKE_SOLVER_PIDFILE", &pidfile)
+        .env("FAKE_SOLVER_PLAN", "0=unsat")
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    while std::fs::read_to_string(&pidfile).map_or(0, |t| t.lines().count()) < 2 {
+        assert!(t0.elapsed() < Duration::from_secs(20), "the second solver call never started");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    // SAFETY: a signal to our own child.
+    unsafe { libc::kill(i32::try_from(child.id()).unwrap(), libc::SIGINT) };
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+    // mapf-drive's limit result: what the run proved, and its best plan if any.
+    let result: serde_json::Value = serde_json::from_slice(&o.stdout).expect("a limit result");
+    assert_eq!(result["status"], "limit", "{result}");
+    let kept = std::fs::read_dir(&export)
+        .unwrap()
+        .filter(|e| e.as_ref().unwrap().path().to_string_lossy().ends_with(".cnf.xz"))
+        .count();
+    assert!(
+        stderr(&o).contains(&format!("interrupted by SIGINT: exported {kept} formula(s)")),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!stderr(&o).contains("nothing written"), "{}", stderr(&o));
 }

@@ -1,9 +1,9 @@
 //! faults: mapf-drive against a fake solver that fails in every way a real one can
-//! (fixtures/fake-solver), and against SIGINT/SIGTERM. Each case must be reported as
-//! what it is (never as UNSAT), a hang must be killed within the limit + 1 s, and no
-//! solver process and no temp file may survive.
+//! (fixtures/fake-solver), and against SIGINT, SIGTERM and SIGHUP. Each case must be
+//! reported as what it is (never as UNSAT), a hang must be killed within the limit + 1 s,
+//! and no solver process and no temp file may survive.
 
-use crate::util::bin;
+use crate::util::{bin, leftovers, stderr};
 use std::path::Path;
 use std::process::{Output, Stdio};
 use std::time::{Duration, Instant};
@@ -248,4 +248,40 @@ fn sigint_stops_the_embedded_solver() {
         assert_eq!(result["status"], "limit", "{engine:?}: {result}");
         assert!(t1.elapsed() < Duration::from_secs(2), "{engine:?}: took {:?}", t1.elapsed());
     }
+}
+
+#[test]
+fn sighup_is_a_clean_stop_that_leaves_no_temp_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let tmp = dir.path().join("tmp");
+    std::fs::create_dir(&tmp).unwrap();
+    let pidfile = dir.path().join("pid");
+    let plan = dir.path().join("plan.json");
+    let child = bin("mapf-drive")
+        .args(["--scen", "fixtures/tiny/pocket.scen", "--solver", "fixtures/fake-solver hang {}", "-o"])
+        .arg(&plan)
+        .env("TMPDIR", &tmp)
+        .env("FAKE_SOLVER_PIDFILE", &pidfile)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    while !pidfile.exists() || std::fs::read_to_string(&pidfile).unwrap().trim().is_empty() {
+        assert!(t0.elapsed() < Duration::from_secs(20), "the fake solver never started");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    // SAFETY: a signal to our own child.
+    unsafe { libc::kill(i32::try_from(child.id()).unwrap(), libc::SIGHUP) };
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(129), "{}", stderr(&o));
+    assert!(stderr(&o).contains("interrupted by SIGHUP"), "{}", stderr(&o));
+    // mapf-drive writes its limit result on a signal: whole, or not at all.
+    if plan.exists() {
+        let text = std::fs::read_to_string(&plan).unwrap();
+        assert!(text.contains("\"status\": \"limit\"") && text.contains("interrupted by SIGHUP"), "{text}");
+    }
+    assert!(leftovers(dir.path()).is_empty(), "{:?}", leftovers(dir.path()));
+    assert_eq!(std::fs::read_dir(&tmp).unwrap().count(), 0, "the solver's formula was left");
 }

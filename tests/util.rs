@@ -41,9 +41,30 @@ pub fn run(cmd: &mut Command, stdin: &[u8]) -> Output {
     out
 }
 
+/// The small grid instance many tests share: the empty 8x8 map, with [`SCEN`].
+pub const MAP: &str = "fixtures/empty-8-8.map";
+/// The first random scen of [`MAP`].
+pub const SCEN: &str = "fixtures/empty-8-8-random-1.scen";
+
+/// Runs `cmd` with stdin from /dev/null and returns its output (stdout and stderr
+/// captured unless `cmd` sets them).
+pub fn output(cmd: &mut Command) -> Output {
+    cmd.stdin(Stdio::null()).output().expect("run")
+}
+
 /// Returns a process's stderr as text.
 pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Returns the names in `dir` that start with `.mapf-sat-` or `mapf-sat-` (temp files
+/// left behind).
+pub fn leftovers(dir: &Path) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with(".mapf-sat-") || n.starts_with("mapf-sat-"))
+        .collect()
 }
 
 /// Returns whether `solver` is on PATH. Under CI=true a missing solver fails the test

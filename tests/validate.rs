@@ -6,6 +6,7 @@
 //! `graph-*` uses `fixtures/square-graph.json`, `blocked-cell*` the pillar map, the rest
 //! the first 3 agents of `empty-8-8-random-1.scen`.
 
+use crate::util::{bin, output, stderr, MAP, SCEN};
 use mapf_sat::instance::movingai;
 use mapf_sat::plan::{Algorithm, Plan};
 use std::io::Write;
@@ -290,4 +291,76 @@ fn help() {
     let run = validate(&["--help"], "");
     assert_eq!(run.code, 0);
     insta::assert_snapshot!("help", run.stdout);
+}
+
+#[test]
+fn without_k_the_plan_says_how_many_agents() {
+    let o = output(bin("mapf-validate").args([
+        "--map",
+        MAP,
+        "--scen",
+        SCEN,
+        "fixtures/plans/valid/optimal.json",
+    ]));
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        String::from_utf8_lossy(&o.stdout).starts_with("valid: 3 agents"),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    let o =
+        output(bin("mapf-render").args(["--map", MAP, "--scen", SCEN, "fixtures/plans/valid/optimal.json"]));
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("invalid"), "{}", stderr(&o));
+    // Given -k, the count is checked as before.
+    let o = output(bin("mapf-validate").args([
+        "--map",
+        MAP,
+        "--scen",
+        SCEN,
+        "-k",
+        "4",
+        "fixtures/plans/valid/optimal.json",
+    ]));
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+}
+
+#[test]
+fn tracker_agent_count_is_invalid_and_lenient_reads_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let header = "map_name,scen_type,type_id,agents,lower_cost,solution_cost,solution_plan";
+    let write = |name: &str, text: &str| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    let validate =
+        |plan: &Path| output(bin("mapf-validate").args(["--map", MAP, "--scen", SCEN, "-k", "3"]).arg(plan));
+    let two = write("two.csv", &format!("{header}\nempty-8-8,random,1,3,16,16,\"rrrddd\nrrdd\"\n"));
+    let o = validate(&two);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("invalid: agent count"),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    let unclosed = write("u.csv", &format!("{header}\nempty-8-8,random,1,3,16,16,\"rrrddd\nrrdd\nrrr\n"));
+    assert_eq!(validate(&unclosed).status.code(), Some(2));
+    let twice = write("t.csv", &format!("map_name,{header}\nx,empty-8-8,random,1,3,16,16,w\n"));
+    let o = validate(&twice);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("names the column `map_name` twice"), "{}", stderr(&o));
+    // LaCAM: a key twice, and starts/goals/map_file of another instance.
+    let lacam = std::fs::read_to_string("fixtures/plans/valid/lacam.txt").unwrap();
+    let soc = lacam.lines().find(|l| l.starts_with("soc=")).unwrap();
+    let o = validate(&write("l1.txt", &lacam.replacen(soc, &format!("{soc}\n{soc}"), 1)));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("`soc=` is given twice"), "{}", stderr(&o));
+    let o = validate(&write("l2.txt", &lacam.replacen("map_file=", "map_file=other-", 1)));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("the file is for another instance"), "{}", stderr(&o));
+    let starts = lacam.lines().find(|l| l.starts_with("starts=")).unwrap();
+    let o = validate(&write("l3.txt", &lacam.replacen(starts, "starts=(0,0),(0,1),(0,2),", 1)));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("the file is for another instance"), "{}", stderr(&o));
 }

@@ -1,8 +1,10 @@
 //! Rows that crash, hang or run out of memory are rows; a malformed list is refused
-//! before anything runs; a write error is clear and keeps the rows written.
+//! before anything runs; a write error is clear and keeps the rows written; a drive
+//! that is not mapf-drive proves nothing.
 
 use super::{answers, batch, write_list, SCEN};
-use crate::util::{bin, fixture, stderr};
+use crate::util::{self, bin, fixture, output, stderr};
+use std::os::unix::fs::PermissionsExt;
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -161,4 +163,44 @@ fn a_write_error_is_clear_and_keeps_the_rows_written() {
     assert!(stderr(&o).contains(&format!("{}: No space left on device", out.display())), "{}", stderr(&o));
     let kept = answers(&out);
     assert!(kept.len() >= 5 && kept.len() < 48, "{} rows kept", kept.len());
+}
+
+#[test]
+fn a_drive_that_is_not_mapf_drive_proves_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let r = dir.path().join("r.csv");
+    // /bin/false is refused before any row runs: it does not take mapf-drive's flags.
+    let o = output(
+        bin("mapf-batch").args(["--scen", util::SCEN, "-k", "2", "--drive", "/bin/false", "-o"]).arg(&r),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("/bin/false refuses"), "{}", stderr(&o));
+    // A drive that takes the flags but exits 1 without mapf-drive's 'no plan exists'.
+    let fake = dir.path().join("drive");
+    std::fs::write(
+        &fake,
+        "#!/bin/sh\ncase \" $* \" in *\" --help \"*) exit 0;; esac\necho oops >&2\nexit 1\n",
+    )
+    .unwrap();
+    std::fs::set_permissions(&fake, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let o = output(
+        bin("mapf-batch").args(["--scen", util::SCEN, "-k", "2", "--drive"]).arg(&fake).arg("-o").arg(&r),
+    );
+    let text = std::fs::read_to_string(&r).unwrap();
+    assert!(!text.contains("unsolvable"), "{text}");
+    assert!(text.contains(",error,"), "{text}\n{}", stderr(&o));
+    // An unknown flag in the args is refused before anything runs.
+    let t = dir.path().join("t.csv");
+    let o =
+        output(bin("mapf-batch").args(["--scen", util::SCEN, "-k", "2", "--args", "--bogus", "-o"]).arg(&t));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("refuses \"--bogus\""), "{}", stderr(&o));
+    assert!(!t.exists());
+    let o = output(
+        bin("mapf-batch")
+            .args(["--scen", util::SCEN, "--agents", "2", "--drive", "/nonexistent", "-o"])
+            .arg(dir.path().join("s.csv")),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("cannot run mapf-drive /nonexistent: no such program"), "{}", stderr(&o));
 }

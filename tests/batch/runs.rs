@@ -1,8 +1,8 @@
 //! Lists and ladders run once and resumed to nothing, plans written in every format,
-//! and a row's outcome as a tracker row.
+//! plans folders whose names would collide, and a row's outcome as a tracker row.
 
 use super::{answers, batch, write_list, SCEN};
-use crate::util::{bin, fixture, stderr};
+use crate::util::{self, bin, fixture, output, stderr};
 use std::path::Path;
 use std::process::Output;
 use std::time::Duration;
@@ -130,4 +130,37 @@ fn run_validate(scen: &Path, k: usize, plan: &Path) -> Output {
         .arg(plan)
         .output()
         .unwrap()
+}
+
+#[test]
+fn plans_folder_names_never_collide_and_a_file_is_not_a_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    for sub in ["a", "b"] {
+        std::fs::create_dir(dir.path().join(sub)).unwrap();
+        std::fs::copy(util::MAP, dir.path().join(sub).join("empty-8-8.map")).unwrap();
+        std::fs::copy(util::SCEN, dir.path().join(sub).join("x.scen")).unwrap();
+    }
+    let o = output(
+        bin("mapf-batch")
+            .arg("--scen")
+            .arg(dir.path().join("a/x.scen"))
+            .arg(dir.path().join("b/x.scen"))
+            .args(["-k", "2", "--plans"])
+            .arg(dir.path().join("plans"))
+            .arg("-o")
+            .arg(dir.path().join("r.csv")),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("would both write"), "{}", stderr(&o));
+    let file = dir.path().join("file");
+    std::fs::write(&file, "").unwrap();
+    let o = output(
+        bin("mapf-batch")
+            .args(["--scen", util::SCEN, "-k", "2", "--plans"])
+            .arg(&file)
+            .arg("-o")
+            .arg(dir.path().join("s.csv")),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("a file, not a folder"), "{}", stderr(&o));
 }
