@@ -52,10 +52,10 @@ fn answers(path: &Path) -> BTreeMap<String, String> {
     let mut out = BTreeMap::new();
     for r in rows {
         let o = &r.outcome;
-        // Since issue 17 an answer may come from the incumbent, whose search races the SAT
-        // side: only an optimal row's sum of costs and a row's status and lower bound are
-        // the same from run to run (the plan, its makespan and the iterations may differ;
-        // bounded and unbounded costs and bounds too).
+        // An answer may come from the incumbent, whose search races the SAT side: only an
+        // optimal row's sum of costs and a row's status and lower bound are the same from
+        // run to run (the plan, its makespan and the iterations may differ; bounded and
+        // unbounded costs and bounds too).
         let key = r.key.to_string();
         let answer = match o.status().word() {
             "solved" if key.contains(" optimal ") => {

@@ -30,7 +30,7 @@ fn num(plan: &Value, key: &str) -> u64 {
     plan[key].as_u64().unwrap_or_else(|| panic!("plan has no {key}: {plan}"))
 }
 
-/// (scen, K, model, known optimum, solver): the known optima of the encoder issue.
+/// (scen, K, model, known optimum, solver): the fixture instances' known optima.
 const OPTIMA: &[(&str, usize, &str, u64, &str)] = &[
     ("empty-8-8-random-1", 8, "standard", 45, "embedded"),
     ("empty-8-8-random-1", 16, "standard", 81, "embedded"),
@@ -190,7 +190,7 @@ fn every_preset_finds_the_optimum() {
             if !engine_ran {
                 // Delta = 0 was UNSAT, Delta = 1 SAT: both answers came from this solver
                 // (under the default engine the incumbent may already cost the bound that
-                // the UNSAT answer proved, and end the search there: issue 17).
+                // the UNSAT answer proved, and end the search there).
                 let answers: Vec<&str> =
                     iterations.iter().map(|i| i["answer"].as_str().unwrap_or("")).collect();
                 let expected: &[&[&str]] =
@@ -305,7 +305,7 @@ fn exit_codes_of_the_search() {
     let (code, plan, stderr) = drive(&["--graph", "fixtures/bad/unreachable.json"]);
     assert_eq!((code, plan.is_none()), (1, true), "{stderr}");
     // Two agents swapping on one edge: the constructive planner's search runs out of
-    // configurations, which proves that no plan exists (issue 17), before any --max-delta.
+    // configurations, which proves that no plan exists, before any --max-delta.
     let (code, _, stderr) = drive(&["--graph", "fixtures/tiny/swap.json", "--max-delta", "3", "-q"]);
     assert_eq!(code, 1, "{stderr}");
     assert!(stderr.contains("no plan exists"), "{stderr}");
@@ -326,7 +326,7 @@ fn exit_codes_of_the_search() {
 fn a_limit_still_reports_the_proven_lower_bound() {
     // Delta = 0 is UNSAT for these 20 agents and the optimum (474) is at Delta = 1: with
     // --max-delta 0 the search stops at the limit with the bound 474 and, from the
-    // constructive planner (issue 17), a valid best plan. The default engine may also
+    // constructive planner, a valid best plan. The default engine may also
     // end solved, when the neighbourhood search reaches the bound.
     let scen = "fixtures/random-32-32-10-random-1.scen";
     for (jobs, engine) in [("1", "classic"), ("2", "classic"), ("1", "default"), ("2", "default")] {

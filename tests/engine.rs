@@ -109,7 +109,7 @@ fn check_run(
     let dist = mapf_sat::distances::Distances::new(instance).expect("reachable goals");
     if soc.is_none() {
         // No plan exists although every goal is reachable: the engine must not find one;
-        // the constructive planner's exhausted search may prove it (issue 17).
+        // the constructive planner's exhausted search may prove it.
         config.max_delta = Some(4);
         match search::run(instance, &config, &mut Embedded, |_| {}) {
             Err(search::Error::Stopped(p)) => {
@@ -137,7 +137,7 @@ fn check_run(
                     assert_eq!(it.answer == Answer::Sat, sat, "{what}: Delta {}", it.delta);
                 }
                 // The last one is SAT at Delta*, or UNSAT just below it when the incumbent
-                // already cost the bound it proved (issue 17).
+                // already cost the bound it proved.
                 let last = outcome
                     .iterations
                     .last()
@@ -223,8 +223,9 @@ fn embedded_cadical_matches_the_reference() {
     assert!(check_all(77, count() / 5, &sets, "embedded-cadical") > 0);
 }
 
-/// Issue 11's empty-8-8-random-1 K = 28, optimum 154 (the classic loop needs half a
-/// minute for it), with `--jobs` 1 and 2: the same plan, cost and bound.
+/// A hard row of the bench suite (`HARD`, benches/suite/matrix.rs): empty-8-8-random-1
+/// K = 28, optimum 154 (the classic loop needs half a minute for it), with `--jobs` 1 and
+/// 2: the same plan, cost and bound.
 #[test]
 fn a_hard_known_optimum_whatever_the_jobs() {
     let map = std::path::Path::new("fixtures/empty-8-8.map");

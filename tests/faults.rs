@@ -85,7 +85,7 @@ fn every_fault_is_reported_as_itself() {
         assert!(!stderr.contains("UNSAT"), "{mode} reported as UNSAT: {stderr}");
         if code == 4 {
             // A limit writes what was proved, and the best plan the constructive planner
-            // found beside the solver (issue 17), never one from the faulty solver.
+            // found beside the solver, never one from the faulty solver.
             let result: serde_json::Value = serde_json::from_slice(&out.stdout).expect("limit result JSON");
             assert_eq!(result["status"], "limit", "{mode}: {result}");
             assert!(result["lower_bound"].is_u64(), "{mode}: {result}");
@@ -191,7 +191,7 @@ fn interrupt_with(signal: i32, code: i32) {
     for pgid in read_pids(&pidfile) {
         assert!(!group_alive(pgid), "a solver survived the interrupt");
     }
-    // The limit result is written (issue 17): the best plan the constructive planner found.
+    // The limit result is written: the best plan the constructive planner found.
     let result: serde_json::Value =
         serde_json::from_slice(&std::fs::read(&plan).expect("the limit result")).expect("json");
     assert_eq!(result["status"], "limit", "{result}");
@@ -216,7 +216,7 @@ fn sigterm_stops_the_solver_and_exits_143() {
 fn sigint_stops_the_embedded_solver() {
     // Searches the embedded solver needs many seconds for, in both engines (the default
     // one without the techniques that make this instance easy); SIGINT must end each at once.
-    // (No planner: its incumbent proves this optimum within a second, issue 17.)
+    // (No planner: its incumbent proves this optimum within a second.)
     let engines: [&[&str]; 2] = [
         &["--engine", "classic", "--no-planner"],
         &[
@@ -243,7 +243,7 @@ fn sigint_stops_the_embedded_solver() {
         let t1 = Instant::now();
         let out = child.wait_with_output().expect("wait");
         assert_eq!(out.status.code(), Some(130), "{engine:?}: {}", String::from_utf8_lossy(&out.stderr));
-        // What is written is the whole limit result, with the best plan found (issue 17).
+        // What is written is the whole limit result, with the best plan found.
         let result: serde_json::Value = serde_json::from_slice(&out.stdout).expect("a limit result");
         assert_eq!(result["status"], "limit", "{engine:?}: {result}");
         assert!(t1.elapsed() < Duration::from_secs(2), "{engine:?}: took {:?}", t1.elapsed());

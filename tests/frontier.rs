@@ -1,4 +1,4 @@
-//! Past the optimal frontier (issue 17): limits that still write the best plan (by
+//! Past the optimal frontier: limits that still write the best plan (by
 //! --timeout, SIGTERM and SIGINT, in JSON, tracker and batch rows), --anytime,
 //! unbounded's first plan, bounded solving what optimal solves, and instances a simple
 //! search proves unsolvable at once. Every plan goes through mapf-validate.

@@ -260,7 +260,7 @@ fn the_svg_and_the_png_are_written_whole_or_not_at_all() {
 
 #[test]
 fn a_den520d_sized_plan_is_drawn_in_under_5_mb() {
-    // Issue 12's target: den520d (256x257) with 100 agents under 5 MB (and 1 s: speed is
+    // The size target: den520d (256x257) with 100 agents under 5 MB (and 1 s: speed is
     // measured, not tested; docs/render.md has the real map's figures). The real map is
     // large for a fixture and its plan takes a minute to find, so this one is generated,
     // and harder: each agent zigzags through its own two rows, turning at every step, so

@@ -114,7 +114,7 @@ fn a_rows_outcome_gives_its_tracker_row() {
     let head = format!("{}\nrandom-32-32-10,random,1,20,474,474,\"", tracker::HEADER);
     assert!(solved.starts_with(&head), "{solved}");
     assert_eq!(solved.matches('\n').count(), 21, "the header, then one motion string per agent: {solved}");
-    // A limit result: the proven bound, and the best plan found (issue 17), at or above it.
+    // A limit result: the proven bound, and the best plan found, at or above it.
     let limit = row("--max-delta 0 --engine classic");
     let head = format!("{}\nrandom-32-32-10,random,1,20,474,", tracker::HEADER);
     assert!(limit.starts_with(&head), "{limit}");
