@@ -1,4 +1,4 @@
-//! The frontier report (issue 17): for each map and configuration of the frontier sets,
+//! The frontier report: for each map and configuration of the frontier sets,
 //! the largest K its ladder answered, with the time and cost/LB there; the rows with
 //! their gap; one table per set with every configuration side by side (the peers'
 //! too); and two pictures per scen, K against wall time and K against the gap.

@@ -52,13 +52,13 @@ enum MatrixName {
     AblationWide,
     /// Only the rows the targets name.
     Targets,
-    /// Issue 11's hard rows, scens 1..=5, optimal, bounded 1.05 and unbounded, the default engine beside --engine classic.
+    /// The hard rows, scens 1..=5, optimal, bounded 1.05 and unbounded, the default engine beside --engine classic.
     Hard,
     /// The default engine with each technique off, one at a time, on the hard rows' first scen.
     EngineAblation,
     /// Bounded 1.05 and unbounded with and without lazy conflicts, on the hard rows' scens 1..=3.
     LazyConflicts,
-    /// Issue 17's largest-K ladders: optimal, bounded 1.05, unbounded and anytime on 11 maps (and the peers given), --timeout 30 by default.
+    /// The frontier's largest-K ladders: optimal, bounded 1.05, unbounded and anytime on 11 maps (and the peers given), --timeout 30 by default.
     Frontier,
 }
 
@@ -430,9 +430,8 @@ fn main() -> ExitCode {
     let configs = report::configs_table(&records, timeout);
     let section =
         |title: &str, body: String| if body.is_empty() { body } else { format!("## {title}\n\n{body}\n") };
-    let engines =
-        section("The engines side by side (issue 11: no regression)", report::engines_table(&records));
-    let hard = section("Hard instances (issue 11)", report::hard_table(&records));
+    let engines = section("The engines side by side (no regression)", report::engines_table(&records));
+    let hard = section("Hard instances", report::hard_table(&records));
     let ablation = section("Encoding choices", report::encoding_ablation(&records));
     let engine_ablation = section("Engine techniques", report::engine_ablation(&records));
     let lazy = section("Lazy conflicts (bounded and unbounded)", report::lazy_conflicts(&records));
@@ -440,7 +439,7 @@ fn main() -> ExitCode {
     if !frontier.is_empty() {
         write(&out_dir.join("frontier.md"), &format!("# Frontier\n\n{info}\n{frontier}"));
     }
-    let frontier = section("Frontier (issue 17)", frontier);
+    let frontier = section("Frontier", frontier);
     let ablation = format!("{engines}{hard}{ablation}{engine_ablation}{lazy}{frontier}");
     let checks = if problems.is_empty() {
         "All plans valid; no lower bound above a cost; optimal rows agree.\n".to_owned()

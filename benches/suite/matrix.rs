@@ -42,7 +42,7 @@ pub const TECHNIQUES: [&str; 6] = [
 pub const OPTIMAL_SWITCHES: [&str; 5] =
     ["no-incremental", "no-independence", "lazy-conflicts", "no-lazy-widening", "no-lower-bound"];
 
-/// Issue 11's hard rows: map and K (the first K agents of `<map>-random-S.scen`).
+/// The hard rows: map and K (the first K agents of `<map>-random-S.scen`).
 pub const HARD: [(&str, usize); 8] = [
     ("empty-8-8", 28),
     ("empty-8-8", 32),
@@ -54,7 +54,7 @@ pub const HARD: [(&str, usize); 8] = [
     ("warehouse-10-20-10-2-1", 100),
 ];
 
-/// The scens of each hard row: `-random-1` (the issue's table) to `-random-5`.
+/// The scens of each hard row: `-random-1` (the one the targets name) to `-random-5`.
 pub const HARD_SCENS: usize = 5;
 
 /// The algorithm of a row, with its eps.
@@ -307,8 +307,8 @@ fn fixed(config: Config, map: &'static str, scen: usize, ks: Vec<usize>, set: &'
 /// solver processes run); the large maps' first scen with few agents (embedded); and the
 /// rows the targets name. Every embedded
 /// ladder of the dense and large sets also runs with `--engine classic`, the paper's
-/// loop this matrix measured before the default engine: issue 11's no-regression check
-/// compares the two in one run.
+/// loop this matrix measured before the default engine: the no-regression check compares
+/// the two in one run.
 pub fn default_matrix() -> Vec<Ladder> {
     let dense: [(&'static str, Vec<usize>); 6] = [
         ("empty-8-8", vec![8, 16, 20, 24, 28, 32]),
@@ -451,7 +451,7 @@ pub fn ablation_wide_matrix(scens: usize) -> Vec<Ladder> {
     out
 }
 
-/// Issue 11's matrix: the [`HARD`] rows on scens 1..=[`HARD_SCENS`], optimal, bounded
+/// The hard matrix: the [`HARD`] rows on scens 1..=[`HARD_SCENS`], optimal, bounded
 /// eps 0.05 and unbounded, embedded, with the default engine and `--engine classic` side
 /// by side; every rung runs (the rows are different instances, not a ladder).
 pub fn hard_matrix() -> Vec<Ladder> {
@@ -492,7 +492,7 @@ pub fn lazy_conflicts_matrix() -> Vec<Ladder> {
 }
 
 /// The default engine with each of [`OPTIMAL_SWITCHES`], one at a time, and with none,
-/// optimal, embedded, on the [`HARD`] rows' first scen (issue 11's table).
+/// optimal, embedded, on the [`HARD`] rows' first scen.
 pub fn engine_ablation_matrix() -> Vec<Ladder> {
     let base = Config::new(Algo::Optimal, "embedded");
     let variants =
@@ -510,12 +510,12 @@ pub fn engine_ablation_matrix() -> Vec<Ladder> {
 /// repository; their paths come from the command line).
 pub const PEERS: [&str; 3] = ["cbsh2rtc", "eecbs", "lacam3"];
 
-/// Issue 17's bounded table: maps whose `-even-1` scen the frontier's `frontier-bounded`
-/// set climbs.
+/// The frontier's bounded maps: those whose `-even-1` scen the `frontier-bounded` set climbs.
 pub const FRONTIER_BOUNDED: [&str; 6] =
     ["warehouse-10-20-10-2-2", "Berlin_1_256", "den312d", "random-32-32-20", "room-64-64-8", "empty-32-32"];
 
-/// Issue 17's unbounded table: maps whose `-random-1` scen the `frontier-unbounded` set climbs.
+/// The frontier's unbounded maps: those whose `-random-1` scen the `frontier-unbounded` set
+/// climbs.
 pub const FRONTIER_UNBOUNDED: [&str; 5] =
     ["den520d", "warehouse-20-40-10-2-1", "random-32-32-10", "room-64-64-8", "maze-32-32-4"];
 
@@ -526,7 +526,7 @@ pub fn frontier_ladder() -> Vec<usize> {
     [steps(10, 100, 10), steps(125, 300, 25), steps(350, 1000, 50)].concat()
 }
 
-/// The frontier suite (issue 17): on each map of [`FRONTIER_BOUNDED`] (`-even-1`) and
+/// The frontier suite: on each map of [`FRONTIER_BOUNDED`] (`-even-1`) and
 /// [`FRONTIER_UNBOUNDED`] (`-random-1`), one ladder per algorithm (optimal, bounded
 /// eps 0.05, unbounded, anytime; embedded, the default engine) and per peer given
 /// (`peers`: names of [`PEERS`]: CBSH2-RTC optimal, EECBS w = 1.05, LaCAM3 first plan and

@@ -6,7 +6,7 @@ use crate::matrix::Config;
 use std::collections::BTreeMap;
 use std::fmt::Write;
 
-/// Returns issue 11's no-regression check (empty unless both engines ran rows of the
+/// Returns the no-regression check (empty unless both engines ran rows of the
 /// dense or large sets): each row the default engine and the classic loop both have,
 /// the rows each solved, the rows only the classic loop solved (a regression), and the
 /// geometric mean of the time ratio over the rows both solved where either took 0.1 s or

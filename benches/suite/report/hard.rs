@@ -6,15 +6,15 @@ use crate::matrix::{Algo, Config, HARD};
 use std::fmt::Write;
 
 /// The rows of [`HARD`] that CBSH2-RTC does not prove in 60 s, with the lower bound it
-/// reached (issue 11's table, scen 1).
+/// reached (scen 1).
 const CBSH_BOUNDS: [(&str, usize, u64); 4] =
     [("empty-8-8", 32, 174), ("room-32-32-4", 40, 1159), ("maze-32-32-2", 30, 1708), ("den520d", 100, 16649)];
 
-/// Issue 11's time targets for the default engine, optimal, scen 1: map, K, seconds.
+/// The hard rows' time targets for the default engine, optimal, scen 1: map, K, seconds.
 const HARD_SECONDS: [(&str, usize, f64); 3] =
     [("random-32-32-20", 50, 10.0), ("random-32-32-10", 100, 10.0), ("warehouse-10-20-10-2-1", 100, 1.0)];
 
-/// Returns issue 11's targets over the `hard` rows (empty without any), each with its
+/// Returns the targets over the `hard` rows (empty without any), each with its
 /// target and PASS or FAIL, then the first scen's rows with both engines side by side:
 /// time, cost and lower bound, of limit rows too.
 pub fn hard_table(records: &[Record]) -> String {
@@ -107,7 +107,7 @@ pub fn hard_table(records: &[Record]) -> String {
     }
     let _ = writeln!(
         s,
-        "\nThe rows of scen 1 (issue 11's table): wall time, sum of costs / proven lower bound \
+        "\nThe rows of scen 1: wall time, sum of costs / proven lower bound \
          (a limit row's bound, and its best plan if it found one).\n\n\
          | instance | K | algorithm | default engine | classic |\n|---|---:|---|---|---|"
     );
