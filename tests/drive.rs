@@ -2,12 +2,13 @@
 //! preset, the suboptimal algorithms' guarantees, exit codes), and the Unix pipeline
 //! mapf-encode | solver | mapf-decode | mapf-validate on real solver processes.
 
-use crate::util::{bin, require_solver, run};
+use crate::util::{bin, output, require_solver, run, stderr};
 use mapf_sat::algorithm::{Algorithm, Eps};
 use mapf_sat::instance::movingai;
 use mapf_sat::search::{self, Config};
 use mapf_sat::{Embedded, Model};
 use serde_json::Value;
+use std::process::Stdio;
 
 /// Runs mapf-drive with `args` and returns (exit code, plan JSON, stderr).
 fn drive(args: &[&str]) -> (i32, Option<Value>, String) {
@@ -29,7 +30,7 @@ fn num(plan: &Value, key: &str) -> u64 {
     plan[key].as_u64().unwrap_or_else(|| panic!("plan has no {key}: {plan}"))
 }
 
-/// (scen, K, model, known optimum, solver): the known optima of the encoder issue.
+/// (scen, K, model, known optimum, solver): the fixture instances' known optima.
 const OPTIMA: &[(&str, usize, &str, u64, &str)] = &[
     ("empty-8-8-random-1", 8, "standard", 45, "embedded"),
     ("empty-8-8-random-1", 16, "standard", 81, "embedded"),
@@ -179,7 +180,7 @@ fn every_preset_finds_the_optimum() {
             if !engine_ran {
                 // Delta = 0 was UNSAT, Delta = 1 SAT: both answers came from this solver
                 // (under the default engine the incumbent may already cost the bound that
-                // the UNSAT answer proved, and end the search there: issue 17).
+                // the UNSAT answer proved, and end the search there).
                 let answers: Vec<&str> =
                     iterations.iter().map(|i| i["answer"].as_str().unwrap_or("")).collect();
                 let expected: &[&[&str]] =
@@ -294,7 +295,7 @@ fn exit_codes_of_the_search() {
     let (code, plan, stderr) = drive(&["--graph", "fixtures/bad/unreachable.json"]);
     assert_eq!((code, plan.is_none()), (1, true), "{stderr}");
     // Two agents swapping on one edge: the constructive planner's search runs out of
-    // configurations, which proves that no plan exists (issue 17), before any --max-delta.
+    // configurations, which proves that no plan exists, before any --max-delta.
     let (code, _, stderr) = drive(&["--graph", "fixtures/tiny/swap.json", "--max-delta", "3", "-q"]);
     assert_eq!(code, 1, "{stderr}");
     assert!(stderr.contains("no plan exists"), "{stderr}");
@@ -315,7 +316,7 @@ fn exit_codes_of_the_search() {
 fn a_limit_still_reports_the_proven_lower_bound() {
     // Delta = 0 is UNSAT for these 20 agents and the optimum (474) is at Delta = 1: with
     // --max-delta 0 the search stops at the limit with the bound 474 and, from the
-    // constructive planner (issue 17), a valid best plan. The default engine may also
+    // constructive planner, a valid best plan. The default engine may also
     // end solved, when the neighbourhood search reaches the bound.
     let scen = "fixtures/random-32-32-10-random-1.scen";
     for (jobs, engine) in [("1", "classic"), ("2", "classic"), ("1", "default"), ("2", "default")] {
@@ -348,6 +349,25 @@ fn a_limit_still_reports_the_proven_lower_bound() {
         let stdout = String::from_utf8_lossy(&out.stdout);
         assert_eq!(out.status.code(), Some(1), "{stdout}");
         assert!(stdout.starts_with("invalid: no plan: the run stopped at a limit"), "{stdout}");
+    }
+}
+
+#[test]
+fn a_timeout_is_named_as_the_timeout_not_the_calls_cap() {
+    // Both engines, no planner (its incumbent could end the run first).
+    for engine in ["default", "classic"] {
+        let args = [
+            "--scen",
+            "fixtures/random-32-32-10-random-1.scen",
+            "-k",
+            "150",
+            "--timeout",
+            "1",
+            "--no-planner",
+        ];
+        let o = output(bin("mapf-drive").args(args).args(["--engine", engine]).stdout(Stdio::null()));
+        assert_eq!(o.status.code(), Some(4), "{}", stderr(&o));
+        assert!(stderr(&o).contains("time limit reached (--timeout 1 s)"), "{engine}: {}", stderr(&o));
     }
 }
 
