@@ -230,6 +230,21 @@ fn unbounded_plans_are_valid_with_a_true_lower_bound() {
     }
 }
 
+/// `--seed` picks the planner's random choices: any u64 runs to a valid plan, and
+/// what is not one is a usage error.
+#[test]
+fn a_seed_picks_the_planners_choices() {
+    let instance = ["--scen", "fixtures/random-32-32-10-random-1.scen", "--agents", "60"];
+    for seed in ["7", "18446744073709551615"] {
+        let (code, plan, stderr) = drive(&[&instance[..], &["--unbounded", "-q", "--seed", seed]].concat());
+        assert_eq!(code, 0, "--seed {seed}: {stderr}");
+        validate(&instance, "standard", &plan.expect("plan"));
+    }
+    let (code, _, stderr) = drive(&[&instance[..], &["--seed=-1"]].concat());
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("invalid value '-1' for '--seed <N>'"), "{stderr}");
+}
+
 #[test]
 fn makespan_plans_have_the_reference_makespan() {
     use crate::reference as r;

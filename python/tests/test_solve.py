@@ -75,6 +75,21 @@ def test_unbounded_is_valid_with_a_lower_bound(fixtures):
     assert v.valid and v.sum_of_costs == res.sum_of_costs
 
 
+
+@pytest.mark.parametrize("seed", [7, 2**64 - 1])
+def test_a_seed_picks_the_planners_choices(fixtures, seed):
+    inst = load(fixtures, "random-32-32-10.map", "random-32-32-10-random-1.scen", 60)
+    res = mapf_sat.solve(inst, algorithm="unbounded", seed=seed)
+    assert res.status == "solved"
+    assert mapf_sat.validate(inst, res.paths).valid
+
+
+def test_a_seed_is_a_non_negative_64_bit_number(fixtures):
+    inst = load(fixtures, "random-32-32-10.map", "random-32-32-10-random-1.scen", 5)
+    for seed in (-1, 2**64):
+        with pytest.raises(OverflowError):
+            mapf_sat.solve(inst, seed=seed)
+
 def test_makespan_is_makespan_optimal(fixtures):
     inst = load(fixtures, "empty-8-8.map", "empty-8-8-random-1.scen", 12)
     res = mapf_sat.solve(inst, algorithm="makespan")
