@@ -27,7 +27,8 @@
 use crate::graph::{Shape, Vertex};
 use crate::instance::Instance;
 use crate::model::Model;
-use crate::plan::{path_cost, Algorithm, Eps, OffGraph, OffGraphWhy, Plan, PlanFile, Status};
+use crate::plan::file::{OffGraph, OffGraphWhy, PlanFile};
+use crate::plan::{path_cost, Algorithm, Eps, Plan, Status};
 use std::collections::{HashMap, HashSet};
 use std::fmt;
 use std::ops::ControlFlow;

@@ -153,7 +153,7 @@ fn a_rows_outcome_gives_its_tracker_row() {
     // The bench suite's --tracker path (benches/suite/run.rs): one row through the runner,
     // then the tracker row of the plan JSON its outcome keeps.
     use mapf_sat::batch::{child, plans, Env, Spec, Task};
-    use mapf_sat::plan::tracker;
+    use mapf_sat::plan::format::tracker;
     let env = Env {
         drive: env!("CARGO_BIN_EXE_mapf-drive").into(),
         validate: env!("CARGO_BIN_EXE_mapf-validate").into(),

@@ -3,7 +3,8 @@
 
 use crate::util::{bin, require_solver, run};
 use mapf_sat::instance::movingai;
-use mapf_sat::plan::{self, tracker, Format, OutputFormat, Plan, Status};
+use mapf_sat::plan::format::tracker;
+use mapf_sat::plan::{self, Format, OutputFormat, Plan, Status};
 use std::path::Path;
 
 /// The instances: (scen, K).

@@ -41,7 +41,8 @@ use mapf_sat::distances::Distances;
 use mapf_sat::encode::{self, Params};
 use mapf_sat::header;
 use mapf_sat::instance::{json, movingai, InputError, InputErrorKind, Instance, Origin};
-use mapf_sat::plan::{self, Format, Plan, PlanFile};
+use mapf_sat::plan::file::PlanFile;
+use mapf_sat::plan::{self, Format, Plan};
 use mapf_sat::{validate, Model};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -295,7 +296,7 @@ fn plan_target(name: &'static str, ext: &'static str, formats: &'static [Format]
         let path = path.as_str();
         let mut said = None;
         for inst in &instances {
-            if ext == "csv" && plan::tracker::key(inst).is_err() {
+            if ext == "csv" && plan::format::tracker::key(inst).is_err() {
                 continue;
             }
             for &format in formats {

@@ -29,7 +29,7 @@ mod sizes;
 mod svg;
 
 use clap::{Parser, ValueEnum};
-use mapf_sat::plan::tracker;
+use mapf_sat::plan::format::tracker;
 use matrix::{Config, Ladder};
 use report::Record;
 use run::{Env, Outcome};

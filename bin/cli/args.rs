@@ -14,7 +14,8 @@ use mapf_sat::instance::{json, movingai, Instance};
 use mapf_sat::model::Model;
 use mapf_sat::names::Named;
 use mapf_sat::output::Output;
-use mapf_sat::plan::{Contents, Format, OutputFormat};
+use mapf_sat::plan::format::Contents;
+use mapf_sat::plan::{Format, OutputFormat};
 use std::path::{Path, PathBuf};
 
 /// Returns the value parser of a choice flag: the names of the library's table
@@ -191,7 +192,7 @@ impl PlanFileArgs {
     /// As [`InstanceArgs::load`] and [`PlanFileArgs::load`].
     pub fn load_with(&self, instance: &InstanceArgs) -> Result<(Instance, Contents)> {
         let every = instance.load()?;
-        let (name, text) = mapf_sat::plan::load_text(&self.plan)?;
+        let (name, text) = mapf_sat::plan::format::load_text(&self.plan)?;
         let contents = mapf_sat::plan::read(&text, &name, &every, self.format)?;
         let counts: Vec<usize> = contents.plans.iter().map(|f| f.plan.paths.len()).collect();
         let fewer = match counts.as_slice() {

@@ -157,7 +157,7 @@ pub fn run(args: &Args) -> Result<u8> {
         Some(path) => from_file(path, &args.instance)?,
         None => rebuilt(args)?,
     };
-    plan::writable(&f.instance, args.format.format)?;
+    plan::format::writable(&f.instance, args.format.format)?;
     let mut inputs = f.instance.files();
     inputs.extend(args.cnf.as_deref());
     inputs.push(&args.answer);

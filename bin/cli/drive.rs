@@ -188,7 +188,7 @@ impl Args {
 pub fn run(args: &Args) -> Result<u8> {
     let config = args.config()?;
     let instance = args.instance.load()?;
-    plan::writable(&instance, args.format.format)?;
+    plan::format::writable(&instance, args.format.format)?;
     // Checked now, not after the search: a path that cannot be written fails at once.
     let output = args.output.open(&instance.files())?;
     let mut solver = solver::from_spec(&args.solver)?;

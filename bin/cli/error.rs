@@ -24,7 +24,7 @@ pub enum Error {
     Input(#[from] InputError),
     /// A plan that the asked-for format cannot hold (see [`mapf_sat::plan::write`]).
     #[error(transparent)]
-    PlanWrite(#[from] mapf_sat::plan::WriteError),
+    PlanWrite(#[from] mapf_sat::plan::format::WriteError),
     /// A picture that cannot be made (see [`mapf_sat::render`]).
     #[error(transparent)]
     Render(#[from] mapf_sat::render::RenderError),

@@ -7,7 +7,8 @@ use mapf_sat::algorithm::Algorithm;
 use mapf_sat::distances::Distances;
 use mapf_sat::encode::{self as encoder, Params};
 use mapf_sat::graph::Shape;
-use mapf_sat::plan::{OffGraph, OffGraphWhy, Plan, PlanFile};
+use mapf_sat::plan::file::{OffGraph, OffGraphWhy, PlanFile};
+use mapf_sat::plan::Plan;
 use mapf_sat::{header, validate as validator};
 use pyo3::prelude::*;
 

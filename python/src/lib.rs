@@ -66,10 +66,10 @@ impl ToPyErr for mapf_sat::output::OutputError {
     }
 }
 
-impl ToPyErr for mapf_sat::plan::WriteError {
+impl ToPyErr for mapf_sat::plan::format::WriteError {
     fn to_py(self) -> PyErr {
         match self {
-            mapf_sat::plan::WriteError::Input(e) => input_err(e),
+            mapf_sat::plan::format::WriteError::Input(e) => input_err(e),
             e => PyValueError::new_err(e.to_string()),
         }
     }

@@ -7,7 +7,7 @@ use super::list::ListError;
 use crate::instance::InputError;
 use crate::lock::LockError;
 use crate::output::OutputError;
-use crate::plan::WriteError;
+use crate::plan::format::WriteError;
 
 /// What can stop a batch, a merge or a row's run.
 #[derive(Debug, thiserror::Error)]

@@ -11,7 +11,8 @@ use super::error::{BatchError, Result};
 use super::row::Outcome;
 use super::task::{Ladder, Task};
 use crate::instance::Instance;
-use crate::plan::{self, tracker, Format, OutputFormat, Plan};
+use crate::plan::format::{self, tracker};
+use crate::plan::{self, Format, OutputFormat, Plan};
 use std::collections::BTreeSet;
 use std::path::PathBuf;
 
@@ -26,7 +27,7 @@ pub struct Plans {
 
 impl Plans {
     /// Creates the folder and checks that every instance of `ladders` can be written in
-    /// the format ([`plan::writable`]: a tracker file needs scen files named
+    /// the format ([`format::writable`]: a tracker file needs scen files named
     /// `<map>-<even|random>-<N>.scen`), so a batch is refused before anything runs.
     ///
     /// # Errors
@@ -38,7 +39,7 @@ impl Plans {
         let mut files: std::collections::HashMap<PathBuf, &Task> = std::collections::HashMap::new();
         for task in ladders.iter().flat_map(|l| &l.rungs) {
             if self.format != OutputFormat::Json && seen.insert((&task.map_path, &task.scen_path)) {
-                plan::writable(&task.instance()?, self.format)?;
+                format::writable(&task.instance()?, self.format)?;
             }
             if let Some(other) = files.insert(self.path(task), task) {
                 if other.key != task.key {

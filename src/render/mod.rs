@@ -28,7 +28,8 @@ pub use layout::{num as svg_number, MAX_GRAPH_VERTICES};
 
 use crate::graph::{Shape, Vertex};
 use crate::instance::{Instance, Origin};
-use crate::plan::{Algorithm, PlanFile, Status};
+use crate::plan::file::PlanFile;
+use crate::plan::{Algorithm, Status};
 use crate::validate::Conflict;
 use layout::{num, Layout};
 use std::fmt::Write as _;

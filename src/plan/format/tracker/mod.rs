@@ -24,12 +24,11 @@
 //! is empty); any other row (a `lower_cost` alone, what [`write()`] writes for a limit
 //! result) reads as a limit result without a plan ([`Status::Limit`]) with that bound.
 
-use super::{
-    assemble, instance_error, place_of_cell, Claims, Contents, Meta, OffGraphWhy, Place, Plan, Status,
-    WriteError,
-};
+use super::{assemble, instance_error, place_of_cell, Contents, Place, WriteError};
 use crate::graph::Shape;
 use crate::instance::{expected, InputError, InputErrorKind, Instance, Origin};
+use crate::plan::file::{OffGraphWhy, PlanFile};
+use crate::plan::{Algorithm, Claims, Meta, Plan, Status};
 use std::fmt;
 
 /// The limit a row without a plan reads as: the format does not say which limit it was.
@@ -194,7 +193,7 @@ pub fn key(instance: &Instance) -> Result<Key, InputError> {
 pub fn row(plan: &Plan, instance: &Instance) -> Result<Row, WriteError> {
     let key = key(instance)?;
     let lower_cost = plan.claims.lower_bound.filter(|_| {
-        plan.claims.algorithm != Some(super::Algorithm::Makespan)
+        plan.claims.algorithm != Some(Algorithm::Makespan)
             && plan.meta.model != Some(crate::model::Model::Pebble)
     });
     if plan.paths.is_empty() {
@@ -436,7 +435,7 @@ fn read_motions(
     path: &str,
     first_line: usize,
     instance: &Instance,
-) -> Result<(super::PlanFile, String), InputError> {
+) -> Result<(PlanFile, String), InputError> {
     let k = instance.agents.len();
     let mut strings: Vec<&str> = text.split('\n').map(|l| l.strip_suffix('\r').unwrap_or(l)).collect();
     if strings.len() == k + 1 && strings.last().is_some_and(|l| l.trim().is_empty()) {
@@ -575,7 +574,7 @@ mod tests {
 
     /// The 4x3 test grid with one wall, loaded as if from `m-random-3.scen`.
     fn inst() -> Instance {
-        let mut i = crate::plan::test_grid();
+        let mut i = crate::plan::format::test_grid();
         i.origin = Origin::MovingAi {
             map: PathBuf::from("maps/m.map"),
             scen: PathBuf::from("scen/m-random-3.scen"),

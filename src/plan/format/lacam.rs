@@ -17,8 +17,10 @@
 //! so it needs a MovingAI instance.
 
 use super::text::{cell_text, found, lines, need_grid, Cursor};
-use super::{assemble, place_of_cell, Algorithm, Claims, Meta, Place, Plan, PlanFile, Status};
+use super::{assemble, place_of_cell, Place};
 use crate::instance::{expected, InputError, InputErrorKind, Instance, Origin};
+use crate::plan::file::PlanFile;
+use crate::plan::{Algorithm, Claims, Meta, Plan, Status};
 use std::fmt::Write as _;
 
 /// The limit a `solved=0` file reads as: the format does not say which limit it was.
@@ -265,7 +267,7 @@ mod tests {
     use super::*;
     use crate::plan::Iteration;
 
-    use crate::plan::test_grid as grid;
+    use crate::plan::format::test_grid as grid;
 
     #[test]
     fn cells_are_x_first_and_claims_are_kept() {

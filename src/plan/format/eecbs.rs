@@ -10,8 +10,10 @@
 //! format names grid cells, so it needs a MovingAI instance.
 
 use super::text::{cell_text, lines, need_grid, Cursor};
-use super::{assemble, place_of_cell, Claims, Meta, Plan, PlanFile, Status};
+use super::{assemble, place_of_cell};
 use crate::instance::{InputError, Instance};
+use crate::plan::file::PlanFile;
+use crate::plan::{Claims, Meta, Plan, Status};
 use std::fmt::Write as _;
 
 /// The limit an empty file reads as: the format has no way to say more.
@@ -75,9 +77,9 @@ pub(crate) fn write(plan: &Plan, instance: &Instance) -> String {
 #[allow(clippy::unwrap_used, clippy::expect_used)]
 mod tests {
     use super::*;
-    use crate::plan::OffGraphWhy;
+    use crate::plan::file::OffGraphWhy;
 
-    use crate::plan::test_grid as grid;
+    use crate::plan::format::test_grid as grid;
 
     #[test]
     fn cells_are_row_first() {

@@ -134,7 +134,7 @@ impl<'a> Cursor<'a> {
 #[allow(clippy::unwrap_used, clippy::expect_used)]
 mod tests {
     use crate::instance::json as graph_json;
-    use crate::plan::{eecbs, lacam, test_grid as grid};
+    use crate::plan::format::{eecbs, lacam, test_grid as grid};
 
     #[test]
     fn grid_formats_need_a_grid() {

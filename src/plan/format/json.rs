@@ -15,15 +15,14 @@
 //! serde_json's line and column; the other errors name the JSON path of the value
 //! (`agents[1].path[3]`) and the line and column where it starts.
 
-use super::{
-    assemble, place_of_cell, place_of_id, Algorithm, Claims, Eps, Iteration, Meta, OffGraph, Place, Plan,
-    PlanFile, Status,
-};
+use super::{assemble, place_of_cell, place_of_id, Place};
 use crate::graph::{Shape, Vertex};
 use crate::instance::json::syntax_error;
 use crate::instance::jsonpath::{json_path, locate, Step};
 use crate::instance::{InputError, InputErrorKind, Instance};
 use crate::model::Model;
+use crate::plan::file::{OffGraph, PlanFile};
+use crate::plan::{Algorithm, Claims, Eps, Iteration, Meta, Plan, Status};
 use serde::Deserialize;
 use std::fmt::{self, Write as _};
 
@@ -45,7 +44,7 @@ struct RawPlan {
     algorithm: Option<Algorithm>,
     #[serde(default)]
     eps: Option<Eps>,
-    #[serde(default, with = "super::opt_model")]
+    #[serde(default, with = "crate::plan::opt_model")]
     model: Option<Model>,
     #[serde(default)]
     solver: Option<String>,
@@ -275,9 +274,10 @@ pub(crate) fn write(plan: &Plan, instance: &Instance) -> String {
 mod tests {
     use super::*;
     use crate::instance::json as graph_json;
-    use crate::plan::{Answer, OffGraphWhy};
+    use crate::plan::file::OffGraphWhy;
+    use crate::plan::Answer;
 
-    use crate::plan::test_grid as grid;
+    use crate::plan::format::test_grid as grid;
 
     #[test]
     fn round_trips_through_text() {
