@@ -265,7 +265,7 @@ pub fn read(text: &str, path: &str, instance: &Instance, format: Format) -> Resu
     };
     match format {
         Format::Json | Format::Auto => json::parse(text, path, instance).map(|f| Contents::one(path, f)),
-        Format::Tracker => tracker::parse(text, path, instance),
+        Format::Tracker => tracker::read::parse(text, path, instance),
         Format::Eecbs => eecbs::parse(text, path, instance).map(|f| Contents::one(path, f)),
         Format::Lacam => lacam::parse(text, path, instance).map(|f| Contents::one(path, f)),
     }
