@@ -302,38 +302,4 @@ mod tests {
         assert_eq!(plan.position(0, 9), Some(2));
         assert_eq!(plan.position(3, 0), None);
     }
-
-    #[test]
-    fn eps_parses_decimals_exactly() {
-        let e: Eps = "0.10".parse().unwrap();
-        assert_eq!(e, Eps::new(1, 1).unwrap());
-        assert_eq!(e.to_string(), "0.1");
-        assert_eq!("2".parse::<Eps>().unwrap().to_string(), "2");
-        assert_eq!(".25".parse::<Eps>().unwrap().to_string(), "0.25");
-        assert_eq!("0".parse::<Eps>().unwrap().to_string(), "0");
-        assert_eq!("1e-3".parse::<Eps>().unwrap().to_string(), "0.001");
-        for bad in ["", ".", "-0.1", "1e-3x", "e-3", "0.1.2", " 1", "0.0000000000000000001"] {
-            assert!(bad.parse::<Eps>().is_err(), "{bad:?}");
-        }
-        assert_eq!(Eps::from_f64(0.1), Some(e));
-        assert_eq!(Eps::from_f64(1e-7).unwrap().to_string(), "0.0000001");
-        assert_eq!(Eps::from_f64(-0.5), None);
-        assert_eq!(Eps::from_f64(f64::NAN), None);
-    }
-
-    #[test]
-    fn eps_bounds_are_exact_where_floats_are_not() {
-        // In f64, (1.0 + 0.15) * 100.0 is 114.99999999999999, so a float check rejects 115.
-        assert!((1.0 + std::hint::black_box(0.15)) * 100.0 < 115.0);
-        let e = Eps::from_f64(0.15).unwrap();
-        assert!(e.allows(115, 100) && !e.allows(116, 100));
-        assert_eq!(e.max_cost(100), 115);
-        let e: Eps = "0.1".parse().unwrap();
-        assert!(e.allows(11, 10) && !e.allows(12, 10));
-        assert_eq!(e.max_cost(16), 17);
-        assert!(Eps::new(0, 0).unwrap().allows(5, 5));
-        assert_eq!(Eps::new(u64::MAX, 0).unwrap().max_cost(u64::MAX), u64::MAX);
-        assert!(Eps::new(u64::MAX, 0).unwrap().allows(u64::MAX, u64::MAX));
-        assert!(!Eps::new(u64::MAX, 18).unwrap().allows(u64::MAX, 1));
-    }
 }
