@@ -9,8 +9,8 @@
 //! as a limit result without a plan ([`Status::Limit`]; the format holds no bound). The
 //! format names grid cells, so it needs a MovingAI instance.
 
+use super::assemble;
 use super::text::{cell_text, lines, need_grid, Cursor};
-use super::{assemble, place_of_cell};
 use crate::instance::{InputError, Instance};
 use crate::plan::file::PlanFile;
 use crate::plan::{Claims, Meta, Plan, Status};
@@ -33,16 +33,8 @@ pub(crate) fn parse(text: &str, path: &str, instance: &Instance) -> Result<PlanF
         if !c.eat("Agent") || c.ws() == 0 {
             return Err(c.error(&head));
         }
-        let at = c.pos;
-        if c.number(&head)? != agent as u64 || !c.eat(":") {
-            c.pos = at;
-            return Err(c.error(&head));
-        }
-        let cells: Vec<_> = c
-            .cells("a cell `(row,col)`", "->")?
-            .into_iter()
-            .map(|(row, col)| place_of_cell(&instance.graph, col, row))
-            .collect();
+        c.head(agent, &head)?;
+        let cells = c.places(&instance.graph, true, "->")?;
         if cells.is_empty() {
             return Err(c.error("a cell `(row,col)` (every path has at least its start)"));
         }

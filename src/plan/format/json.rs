@@ -277,7 +277,7 @@ mod tests {
     use crate::plan::file::OffGraphWhy;
     use crate::plan::Answer;
 
-    use crate::plan::format::test_grid as grid;
+    use crate::plan::format::{garble, test_grid as grid};
 
     #[test]
     fn round_trips_through_text() {
@@ -405,16 +405,8 @@ mod tests {
     fn never_panics_on_cut_or_garbled_input() {
         let inst = grid();
         let text = r#"{"agents": [{"start": [0,0], "goal": [3,0], "path": [[0,0],[1,0],[2,0],[3,0]]}], "eps": 0.5, "iterations": []}"#;
-        for end in 0..=text.len() {
-            let _ = parse(&text[..end], "p.json", &inst);
-        }
-        let mut bytes = text.as_bytes().to_vec();
-        let mut seed = 12345u32;
-        for _ in 0..2000 {
-            seed = seed.wrapping_mul(1_103_515_245).wrapping_add(12345);
-            let i = (seed >> 8) as usize % bytes.len();
-            bytes[i] = b"[]{},:\"0123456789-.e \\"[(seed >> 20) as usize % 22];
-            let _ = parse(&String::from_utf8_lossy(&bytes), "p.json", &inst);
-        }
+        garble(text, &mut 12345, 2000, b"[]{},:\"0123456789-.e \\", |s| {
+            let _ = parse(s, "p.json", &inst);
+        });
     }
 }

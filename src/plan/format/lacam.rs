@@ -104,16 +104,8 @@ pub(crate) fn parse(text: &str, path: &str, instance: &Instance) -> Result<PlanF
         let mut c = Cursor::new(path, no, line);
         let t = steps.len();
         let head = format!("time step `{t}:`");
-        let at = c.pos;
-        if c.number(&head)? != t as u64 || !c.eat(":") {
-            c.pos = at;
-            return Err(c.error(&head));
-        }
-        let config: Vec<_> = c
-            .cells("a cell `(x,y)`", ",")?
-            .into_iter()
-            .map(|(x, y)| place_of_cell(&instance.graph, x, y))
-            .collect();
+        c.head(t, &head)?;
+        let config = c.places(&instance.graph, false, ",")?;
         let mismatch = match (width, agents) {
             (Some((w, first)), _) if w != config.len() => Some(format!("{w} cells as on line {first}")),
             (None, Some((a_line, a))) if a != config.len() as u64 => {

@@ -372,6 +372,25 @@ pub(crate) fn test_grid() -> Instance {
     crate::instance::movingai::from_text(MAP, "m.map", SCEN, "s.scen", None).unwrap()
 }
 
+/// Calls `read` with every prefix of `text` (cut at a character boundary), then with
+/// `rounds` garbled copies, each one more byte from `alphabet` than the last, picked by a
+/// small LCG that advances `seed`: what the readers' never-panics tests feed them.
+#[cfg(test)]
+pub(crate) fn garble(text: &str, seed: &mut u32, rounds: usize, alphabet: &[u8], mut read: impl FnMut(&str)) {
+    for end in 0..=text.len() {
+        if text.is_char_boundary(end) {
+            read(&text[..end]);
+        }
+    }
+    let mut bytes = text.as_bytes().to_vec();
+    for _ in 0..rounds {
+        *seed = seed.wrapping_mul(1_103_515_245).wrapping_add(12345);
+        let i = (*seed >> 8) as usize % bytes.len();
+        bytes[i] = alphabet[(*seed >> 20) as usize % alphabet.len()];
+        read(&String::from_utf8_lossy(&bytes));
+    }
+}
+
 #[cfg(test)]
 #[allow(clippy::unwrap_used, clippy::expect_used)]
 mod tests {

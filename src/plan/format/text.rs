@@ -1,8 +1,9 @@
 //! Line-oriented parsing that the text plan readers share (`eecbs`, `lacam`): numbered
-//! lines without their CR, a [`Cursor`] over one line (numbers, cells, a line of cells)
-//! whose errors name line, column and what was expected, and the check that a format
-//! naming grid cells has a grid.
+//! lines without their CR, a [`Cursor`] over one line (numbers, a numbered head `N:`,
+//! cells, a line of cells as places) whose errors name line, column and what was
+//! expected, and the check that a format naming grid cells has a grid.
 
+use super::{place_of_cell, Place};
 use crate::graph::{Graph, Shape, Vertex};
 use crate::instance::{expected, InputError, InputErrorKind, Instance};
 
@@ -83,6 +84,17 @@ impl<'a> Cursor<'a> {
         Ok(n)
     }
 
+    /// Parses the head `N:` of a numbered line, where N must be `index` (the agent, the time
+    /// step: lines come in order); `what` names the head in errors.
+    pub(super) fn head(&mut self, index: usize, what: &str) -> Result<(), InputError> {
+        let at = self.pos;
+        if self.number(what)? != index as u64 || !self.eat(":") {
+            self.pos = at;
+            return Err(self.error(what));
+        }
+        Ok(())
+    }
+
     /// Parses `(a,b)`.
     pub(super) fn cell(&mut self, what: &str) -> Result<(u64, u64), InputError> {
         let start = self.pos;
@@ -122,6 +134,20 @@ impl<'a> Cursor<'a> {
         }
     }
 
+    /// Parses the rest of the line as cells of `graph`, as [`Cursor::cells`] does, and
+    /// returns their places: cells are `(row,col)` if `row_first`, else `(x,y)`.
+    pub(super) fn places(
+        &mut self,
+        graph: &Graph,
+        row_first: bool,
+        separator: &str,
+    ) -> Result<Vec<Place>, InputError> {
+        let what = if row_first { "a cell `(row,col)`" } else { "a cell `(x,y)`" };
+        let cells = self.cells(what, separator)?;
+        let xy = |(a, b)| if row_first { (b, a) } else { (a, b) };
+        Ok(cells.into_iter().map(xy).map(|(x, y)| place_of_cell(graph, x, y)).collect())
+    }
+
     pub(super) fn error(&self, what: &str) -> InputError {
         let column = self.line.get(..self.pos).map_or(1, |s| s.chars().count() + 1);
         let kind =
@@ -134,7 +160,7 @@ impl<'a> Cursor<'a> {
 #[allow(clippy::unwrap_used, clippy::expect_used)]
 mod tests {
     use crate::instance::json as graph_json;
-    use crate::plan::format::{eecbs, lacam, test_grid as grid};
+    use crate::plan::format::{eecbs, garble, lacam, test_grid as grid};
 
     #[test]
     fn grid_formats_need_a_grid() {
@@ -154,21 +180,13 @@ mod tests {
             "Agent 0: (0,0)->(0,1)->(0,2)->(0,3)->\nAgent 1: (2,0)->(2,1)->\n",
             "agents=2\nsolved=1\nsoc=5\nsolution=\n0:(0,0),(0,2),\n1:(1,0),(1,2),\n",
         ];
+        // One seed runs on from the first text to the second.
         let mut seed = 7u32;
         for text in texts {
-            for end in 0..=text.len() {
-                let _ = eecbs::parse(&text[..end], "p", &inst);
-                let _ = lacam::parse(&text[..end], "p", &inst);
-            }
-            let mut bytes = text.as_bytes().to_vec();
-            for _ in 0..2000 {
-                seed = seed.wrapping_mul(1_103_515_245).wrapping_add(12345);
-                let i = (seed >> 8) as usize % bytes.len();
-                bytes[i] = b"(),:->=\n 0123456789Ax\xc3"[(seed >> 20) as usize % 22];
-                let s = String::from_utf8_lossy(&bytes);
-                let _ = eecbs::parse(&s, "p", &inst);
-                let _ = lacam::parse(&s, "p", &inst);
-            }
+            garble(text, &mut seed, 2000, b"(),:->=\n 0123456789Ax\xc3", |s| {
+                let _ = eecbs::parse(s, "p", &inst);
+                let _ = lacam::parse(s, "p", &inst);
+            });
         }
     }
 }

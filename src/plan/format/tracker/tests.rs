@@ -5,6 +5,7 @@
 use super::read::{parse, NO_SOLUTION};
 use super::{key, row, write, HEADER};
 use crate::instance::{movingai, Instance, Origin};
+use crate::plan::format::garble;
 use crate::plan::{Plan, Status};
 use std::path::PathBuf;
 
@@ -220,17 +221,7 @@ fn limit_results_are_rows_with_a_bound_and_no_plan() {
 fn never_panics_on_cut_or_garbled_input() {
     let i = inst();
     let text = format!("{HEADER}\nm,random,3,2,7,7,\"rrr\nwrrr\"\nm,random,3,5,,,\n");
-    for end in 0..=text.len() {
-        if text.is_char_boundary(end) {
-            let _ = parse(&text[..end], "t", &i);
-        }
-    }
-    let mut bytes = text.as_bytes().to_vec();
-    let mut seed = 11u32;
-    for _ in 0..3000 {
-        seed = seed.wrapping_mul(1_103_515_245).wrapping_add(12345);
-        let k = (seed >> 8) as usize % bytes.len();
-        bytes[k] = b",\"\n\r 0123456789udlrwx\xc3"[(seed >> 20) as usize % 22];
-        let _ = parse(&String::from_utf8_lossy(&bytes), "t", &i);
-    }
+    garble(&text, &mut 11, 3000, b",\"\n\r 0123456789udlrwx\xc3", |s| {
+        let _ = parse(s, "t", &i);
+    });
 }
