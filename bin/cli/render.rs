@@ -92,7 +92,7 @@ pub fn run(args: &Args) -> Result<u8> {
     }
     let file = contents.only()?;
     let model = args.model.model;
-    let conflicts = validate::conflicts(&instance, &file, model);
+    let conflicts = validate::collisions::conflicts(&instance, &file, model);
     if let Err(violation) = validate::check_file(&instance, &file, model) {
         crate::diag!(
             "mapf-render: note: the plan is invalid: {violation}; {} collision(s) marked in red",

@@ -10,8 +10,8 @@
 //!   counts up, looping with no script (SMIL, see `timeline`).
 //!
 //! Hovering an agent shows its number and cost (an SVG `<title>`). Collisions
-//! ([`crate::validate::conflicts`]) are marked in red on their cell (a swap: across its
-//! edge), with their time, and named in their `<title>`; [`View::At`] and
+//! ([`crate::validate::collisions::conflicts`]) are marked in red on their cell (a swap:
+//! across its edge), with their time, and named in their `<title>`; [`View::At`] and
 //! [`View::Animate`] show each at its time only. A caption names the instance and gives
 //! the sum of costs, the makespan and the lower bound. [`png`] (feature `png`) rasterises
 //! an SVG; for an animation that is its first frame (resvg does not play SMIL).
@@ -30,7 +30,7 @@ use crate::graph::{Shape, Vertex};
 use crate::instance::{Instance, Origin};
 use crate::plan::file::PlanFile;
 use crate::plan::{Algorithm, Status};
-use crate::validate::Conflict;
+use crate::validate::collisions::Conflict;
 use layout::{num, Layout};
 use std::fmt::Write as _;
 use timeline::{Timeline, HOLD};
@@ -65,7 +65,7 @@ pub enum RenderError {
 }
 
 /// Returns the picture of `file`'s plan on `instance` as an SVG document, with
-/// `conflicts` (from [`crate::validate::conflicts`]) marked.
+/// `conflicts` (from [`crate::validate::collisions::conflicts`]) marked.
 ///
 /// # Errors
 /// [`RenderError::TooLarge`] for a JSON graph of more than [`MAX_GRAPH_VERTICES`].
