@@ -9,9 +9,11 @@
 //! as a limit result without a plan ([`Status::Limit`]; the format holds no bound). The
 //! format names grid cells, so it needs a MovingAI instance.
 
+use super::assemble;
 use super::text::{cell_text, lines, need_grid, Cursor};
-use super::{assemble, place_of_cell, Claims, Meta, Plan, PlanFile, Status};
 use crate::instance::{InputError, Instance};
+use crate::plan::file::PlanFile;
+use crate::plan::{Claims, Meta, Plan, Status};
 use std::fmt::Write as _;
 
 /// The limit an empty file reads as: the format has no way to say more.
@@ -31,16 +33,8 @@ pub(crate) fn parse(text: &str, path: &str, instance: &Instance) -> Result<PlanF
         if !c.eat("Agent") || c.ws() == 0 {
             return Err(c.error(&head));
         }
-        let at = c.pos;
-        if c.number(&head)? != agent as u64 || !c.eat(":") {
-            c.pos = at;
-            return Err(c.error(&head));
-        }
-        let cells: Vec<_> = c
-            .cells("a cell `(row,col)`", "->")?
-            .into_iter()
-            .map(|(row, col)| place_of_cell(&instance.graph, col, row))
-            .collect();
+        c.head(agent, &head)?;
+        let cells = c.places(&instance.graph, true, "->")?;
         if cells.is_empty() {
             return Err(c.error("a cell `(row,col)` (every path has at least its start)"));
         }
@@ -75,9 +69,9 @@ pub(crate) fn write(plan: &Plan, instance: &Instance) -> String {
 #[allow(clippy::unwrap_used, clippy::expect_used)]
 mod tests {
     use super::*;
-    use crate::plan::OffGraphWhy;
+    use crate::plan::file::OffGraphWhy;
 
-    use crate::plan::test_grid as grid;
+    use crate::plan::format::test_grid as grid;
 
     #[test]
     fn cells_are_row_first() {

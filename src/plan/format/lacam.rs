@@ -17,8 +17,10 @@
 //! so it needs a MovingAI instance.
 
 use super::text::{cell_text, found, lines, need_grid, Cursor};
-use super::{assemble, place_of_cell, Algorithm, Claims, Meta, Place, Plan, PlanFile, Status};
+use super::{assemble, place_of_cell, Place};
 use crate::instance::{expected, InputError, InputErrorKind, Instance, Origin};
+use crate::plan::file::PlanFile;
+use crate::plan::{Algorithm, Claims, Meta, Plan, Status};
 use std::fmt::Write as _;
 
 /// The limit a `solved=0` file reads as: the format does not say which limit it was.
@@ -102,16 +104,8 @@ pub(crate) fn parse(text: &str, path: &str, instance: &Instance) -> Result<PlanF
         let mut c = Cursor::new(path, no, line);
         let t = steps.len();
         let head = format!("time step `{t}:`");
-        let at = c.pos;
-        if c.number(&head)? != t as u64 || !c.eat(":") {
-            c.pos = at;
-            return Err(c.error(&head));
-        }
-        let config: Vec<_> = c
-            .cells("a cell `(x,y)`", ",")?
-            .into_iter()
-            .map(|(x, y)| place_of_cell(&instance.graph, x, y))
-            .collect();
+        c.head(t, &head)?;
+        let config = c.places(&instance.graph, false, ",")?;
         let mismatch = match (width, agents) {
             (Some((w, first)), _) if w != config.len() => Some(format!("{w} cells as on line {first}")),
             (None, Some((a_line, a))) if a != config.len() as u64 => {
@@ -265,7 +259,7 @@ mod tests {
     use super::*;
     use crate::plan::Iteration;
 
-    use crate::plan::test_grid as grid;
+    use crate::plan::format::test_grid as grid;
 
     #[test]
     fn cells_are_x_first_and_claims_are_kept() {
