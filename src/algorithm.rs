@@ -25,7 +25,7 @@ pub enum Algorithm {
     Makespan,
 }
 
-crate::named!(Algorithm, "algorithm", [
+crate::names::named!(Algorithm, "algorithm", [
     Algorithm::Optimal => "optimal", "MDD-SAT: sum-of-costs optimal",
     Algorithm::Bounded => "bounded", "eMDD-SAT: within a factor (1 + eps) of the optimal sum of costs",
     Algorithm::Unbounded => "unbounded", "uMDD-SAT: no cost bound, MDDs still cut with Delta",

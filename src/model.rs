@@ -13,7 +13,7 @@ pub enum Model {
     Pebble,
 }
 
-crate::named!(Model, "model", [
+crate::names::named!(Model, "model", [
     Model::Standard => "standard",
         "Vertex and swap conflicts forbidden; following and rotations allowed (the MovingAI / MAPF Tracker benchmark model)",
     Model::Pebble => "pebble",

@@ -2,7 +2,7 @@
 //! formats, engine): each choice's word, as the command line, files, the results CSV and
 //! Python write it, and a line saying what it is.
 //!
-//! A choice type lists its table once ([`Named::CHOICES`]); [`named!`](crate::named)
+//! A choice type lists its table once ([`Named::CHOICES`]); the crate's `named!` macro
 //! derives `Display` and `FromStr` from it, so every front door parses and prints the
 //! same words (the command line builds its `--help` lists from the same table, Python
 //! its `ValueError`s).
@@ -65,7 +65,6 @@ pub fn parse<T: Named>(name: &str) -> Result<T, UnknownName> {
 /// Implements [`Named`] from a table of `choice => "name", "what it is"` rows, with the
 /// methods `name` and `from_name` and the `Display` and `FromStr` that print and parse
 /// those names.
-#[macro_export]
 macro_rules! named {
     ($ty:ty, $what:literal, [$($choice:expr => $name:literal, $help:literal),+ $(,)?]) => {
         impl $crate::names::Named for $ty {
@@ -103,6 +102,8 @@ macro_rules! named {
         }
     };
 }
+
+pub(crate) use named;
 
 #[cfg(test)]
 mod tests {

@@ -234,7 +234,7 @@ fn an_empty_file_is_no_results_file_and_a_bom_is_accepted_everywhere() {
     let bom = |from: &str, name: &str| {
         let p = dir.path().join(name);
         let mut bytes = "\u{feff}".as_bytes().to_vec();
-        bytes.extend(std::fs::read(from).unwrap());
+        bytes.extend(std::fs::read(crate::util::root().join(from)).unwrap());
         std::fs::write(&p, bytes).unwrap();
         p
     };

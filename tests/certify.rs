@@ -152,8 +152,8 @@ impl mapf_sat::Solve for TimesOut {
 /// engine searches with the embedded solver; the refutation's solver times out).
 #[test]
 fn a_refutation_out_of_time_is_not_certified() {
-    let map = std::fs::read_to_string("fixtures/random-32-32-10.map").unwrap();
-    let scen = std::fs::read_to_string(SCEN).unwrap();
+    let map = std::fs::read_to_string(crate::util::fixture("random-32-32-10.map")).unwrap();
+    let scen = std::fs::read_to_string(crate::util::root().join(SCEN)).unwrap();
     let instance = mapf_sat::instance::movingai::from_text(&map, "m.map", &scen, SCEN, Some(20)).unwrap();
     let config = mapf_sat::search::Config {
         jobs: 1,

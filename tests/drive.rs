@@ -144,8 +144,8 @@ impl mapf_sat::Solve for Panics {
 fn a_panicking_worker_panics_the_search() {
     let (tx, rx) = std::sync::mpsc::channel();
     std::thread::spawn(move || {
-        let text = std::fs::read_to_string("fixtures/tiny/pocket.scen").expect("scen");
-        let map = std::fs::read_to_string("fixtures/tiny/pocket.map").expect("map");
+        let text = std::fs::read_to_string(crate::util::fixture("tiny/pocket.scen")).expect("scen");
+        let map = std::fs::read_to_string(crate::util::fixture("tiny/pocket.map")).expect("map");
         let instance = movingai::from_text(&map, "pocket.map", &text, "pocket.scen", None).expect("instance");
         let config = config(Algorithm::Optimal, Model::Standard, None);
         let found = std::panic::catch_unwind(|| search::run(&instance, &config, &mut Panics, |_| {}).is_ok());
@@ -394,7 +394,7 @@ fn sh(script: &str) -> (i32, String, String) {
         std::process::Command::new("bash")
             .args(["-o", "pipefail", "-c", script])
             .env("PATH", path)
-            .current_dir(env!("CARGO_MANIFEST_DIR")),
+            .current_dir(crate::util::root()),
         b"",
     );
     (

@@ -220,8 +220,8 @@ fn embedded_cadical_matches_the_reference() {
 /// 2: the same plan, cost and bound.
 #[test]
 fn a_hard_known_optimum_whatever_the_jobs() {
-    let map = std::path::Path::new("fixtures/empty-8-8.map");
-    let scen = std::path::Path::new("fixtures/empty-8-8-random-1.scen");
+    let map = &crate::util::fixture("empty-8-8.map");
+    let scen = &crate::util::fixture("empty-8-8-random-1.scen");
     let instance = movingai::load(Some(map), scen, Some(28)).expect("instance");
     let run = |jobs| {
         let config = Config { jobs, ..config(Algorithm::Optimal, Model::Standard, Techniques::default()) };

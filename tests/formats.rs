@@ -19,7 +19,7 @@ const FORMATS: &[(&str, OutputFormat)] = &[
 ];
 
 fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
+    crate::util::root()
 }
 
 /// Runs `mapf-validate` on `file` for the instance and returns (exit code, stdout, stderr).

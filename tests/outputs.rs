@@ -40,8 +40,12 @@ fn an_input_is_never_the_output() {
     let dir = tempfile::tempdir().unwrap();
     let map = dir.path().join("m.map");
     let scen = dir.path().join("s.scen");
-    std::fs::copy(MAP, &map).unwrap();
-    std::fs::write(&scen, std::fs::read_to_string(SCEN).unwrap().replace("empty-8-8.map", "m.map")).unwrap();
+    std::fs::copy(crate::util::root().join(MAP), &map).unwrap();
+    std::fs::write(
+        &scen,
+        std::fs::read_to_string(crate::util::root().join(SCEN)).unwrap().replace("empty-8-8.map", "m.map"),
+    )
+    .unwrap();
     let scen_text = std::fs::read(&scen).unwrap();
     let base = |b: &str| {
         let mut c = bin(b);

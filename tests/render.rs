@@ -20,7 +20,7 @@ const OPTIMAL: &str = "fixtures/plans/valid/optimal.json";
 const EMPTY_SCALE: f64 = 60.0;
 
 fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
+    crate::util::root()
 }
 
 /// Runs mapf-render and returns (exit code, stdout, stderr).

@@ -478,7 +478,7 @@ fn unsat_without_reading_the_formula_is_not_believed() {
 /// exit code is what that solver's preset expects.
 #[test]
 fn captured_outputs_parse() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/solver-output");
+    let root = crate::util::fixture("solver-output");
     let index = std::fs::read_to_string(root.join("index.tsv")).unwrap();
     let mut rows = 0;
     for row in index.lines().skip(1) {
@@ -535,7 +535,7 @@ fn captured_outputs_parse() {
 
 #[test]
 fn captured_cadical_unknown_is_c_line_with_exit_0() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/solver-output");
+    let root = crate::util::fixture("solver-output");
     let text = std::fs::read_to_string(root.join("cadical-unknown-exit0.txt")).unwrap();
     assert_eq!(text, "c UNKNOWN\n");
     assert_eq!(output::parse_competition(&text), Ok(Outcome::Unknown("c UNKNOWN".into())));

@@ -4,9 +4,16 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
+/// Returns the project's root, the folder of fixtures/: the tests are the command-line
+/// crate's (bin/), so the test process starts in bin/, and every path the tests use in
+/// process goes through here (the binaries they run start in the root, [`bin`]).
+pub fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("bin/ is a folder of the root")
+}
+
 /// Returns the path of a file under fixtures/.
 pub fn fixture(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures").join(rel)
+    root().join("fixtures").join(rel)
 }
 
 /// Returns a command for one of the crate's binaries, run from the crate root (so
@@ -22,7 +29,7 @@ pub fn bin(name: &str) -> Command {
         other => panic!("unknown binary {other}"),
     };
     let mut cmd = Command::new(path);
-    cmd.current_dir(env!("CARGO_MANIFEST_DIR"));
+    cmd.current_dir(root());
     cmd
 }
 

@@ -34,7 +34,7 @@ impl Run {
 fn validate(args: &[&str], stdin: &str) -> Run {
     let mut child = Command::new(env!("CARGO_BIN_EXE_mapf-validate"))
         .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .current_dir(crate::util::root())
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -63,7 +63,7 @@ fn instance_for(name: &str) -> &'static [&'static str] {
 /// Runs every fixture of `fixtures/plans/<dir>/`, checks its exit code and returns the
 /// table `file: message`.
 fn table(dir: &str, code: i32) -> String {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/plans").join(dir);
+    let root = crate::util::fixture("plans").join(dir);
     let mut names: Vec<String> =
         std::fs::read_dir(root).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
     names.sort();
@@ -113,7 +113,7 @@ const VIOLATIONS: &[(&str, &str)] = &[
 
 #[test]
 fn each_bad_plan_exits_1_naming_its_violation() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/plans/invalid");
+    let root = crate::util::fixture("plans/invalid");
     let mut names: Vec<String> =
         std::fs::read_dir(root).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
     names.sort();
@@ -193,9 +193,7 @@ fn peer_formats_are_detected_and_can_be_forced() {
 
 #[test]
 fn plans_come_from_stdin() {
-    let text =
-        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/plans/valid/eecbs.txt"))
-            .unwrap();
+    let text = std::fs::read_to_string(crate::util::fixture("plans/valid/eecbs.txt")).unwrap();
     let run = validate(&[EMPTY, &["-"]].concat(), &text);
     assert_eq!((run.code, run.stdout.as_str()), (0, "valid: 3 agents, sum of costs 16, makespan 6\n"));
     // PLAN defaults to stdin; errors name it.
@@ -230,11 +228,9 @@ fn input_errors_exit_2() {
 
 #[test]
 fn a_pebble_claim_checked_as_standard_gets_a_note() {
-    let text = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/plans/valid/optimal.json"),
-    )
-    .unwrap()
-    .replace("\"standard\"", "\"pebble\"");
+    let text = std::fs::read_to_string(crate::util::fixture("plans/valid/optimal.json"))
+        .unwrap()
+        .replace("\"standard\"", "\"pebble\"");
     let run = validate(EMPTY, &text);
     assert_eq!(run.code, 0);
     assert_eq!(
@@ -246,7 +242,7 @@ fn a_pebble_claim_checked_as_standard_gets_a_note() {
 
 #[test]
 fn plans_written_by_the_library_validate() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let root = crate::util::root();
     let inst = movingai::load(
         Some(&root.join("fixtures/empty-8-8.map")),
         &root.join("fixtures/empty-8-8-random-1.scen"),
@@ -276,7 +272,7 @@ fn plans_written_by_the_library_validate() {
 fn a_closed_stdout_keeps_the_verdict() {
     let mut child = Command::new(env!("CARGO_BIN_EXE_mapf-validate"))
         .args([EMPTY, &["fixtures/plans/invalid/vertex-conflict.json"]].concat())
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .current_dir(crate::util::root())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
@@ -351,7 +347,7 @@ fn tracker_agent_count_is_invalid_and_lenient_reads_are_refused() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("names the column `map_name` twice"), "{}", stderr(&o));
     // LaCAM: a key twice, and starts/goals/map_file of another instance.
-    let lacam = std::fs::read_to_string("fixtures/plans/valid/lacam.txt").unwrap();
+    let lacam = std::fs::read_to_string(crate::util::fixture("plans/valid/lacam.txt")).unwrap();
     let soc = lacam.lines().find(|l| l.starts_with("soc=")).unwrap();
     let o = validate(&write("l1.txt", &lacam.replacen(soc, &format!("{soc}\n{soc}"), 1)));
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));

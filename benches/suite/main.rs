@@ -340,7 +340,8 @@ fn info(matrix: &str, records: &[Record], timeout: f64, run: Option<&RunInfo>) -
 
 fn main() -> ExitCode {
     let args = Args::parse();
-    let crate_dir = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    // The suite is the command-line crate's (bin/); its paths are the project root's.
+    let crate_dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/.."));
     let root = args
         .benchmarks
         .clone()

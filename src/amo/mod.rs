@@ -25,7 +25,7 @@ pub enum Amo {
     Ladder,
 }
 
-crate::named!(Amo, "at-most-one encoding", [
+crate::names::named!(Amo, "at-most-one encoding", [
     Amo::BySize => "by-size", "Pairwise for groups of at most 5 literals, ladder above",
     Amo::Pairwise => "pairwise", "Always pairwise",
     Amo::Ladder => "ladder", "Always the ladder (sequential) encoding",

@@ -320,7 +320,7 @@ mod tests {
     use super::*;
 
     fn fixtures() -> PathBuf {
-        Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../fixtures")).to_path_buf()
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures")
     }
 
     #[test]

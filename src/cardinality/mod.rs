@@ -31,7 +31,7 @@ pub enum Cardinality {
     Totalizer,
 }
 
-crate::named!(Cardinality, "cardinality encoding", [
+crate::names::named!(Cardinality, "cardinality encoding", [
     Cardinality::Seqcounter => "seqcounter", "Sinz's sequential counter: about n * k registers and 2nk clauses",
     Cardinality::Totalizer => "totalizer",
         "Bailleux and Boufkhad's totalizer over the agents' unary costs, outputs capped at k + 1",

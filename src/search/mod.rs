@@ -287,7 +287,7 @@ pub enum Engine {
     Classic,
 }
 
-crate::named!(Engine, "engine", [
+crate::names::named!(Engine, "engine", [
     Engine::Default => "default",
         "Independence detection, incremental solving, lazy widening and conflicts, and a lower bound first (docs/engine.md); with a solver process, the classic loop",
     Engine::Classic => "classic", "The paper's loop: one new formula per Delta, for any solver",

@@ -137,8 +137,9 @@ fn plans_folder_names_never_collide_and_a_file_is_not_a_folder() {
     let dir = tempfile::tempdir().unwrap();
     for sub in ["a", "b"] {
         std::fs::create_dir(dir.path().join(sub)).unwrap();
-        std::fs::copy(util::MAP, dir.path().join(sub).join("empty-8-8.map")).unwrap();
-        std::fs::copy(util::SCEN, dir.path().join(sub).join("x.scen")).unwrap();
+        std::fs::copy(crate::util::root().join(util::MAP), dir.path().join(sub).join("empty-8-8.map"))
+            .unwrap();
+        std::fs::copy(crate::util::root().join(util::SCEN), dir.path().join(sub).join("x.scen")).unwrap();
     }
     let o = output(
         bin("mapf-batch")

@@ -5,7 +5,7 @@ use super::mutate::{mutate, splitmix, Rng};
 use super::{memory, regressions, Target};
 use super::{DEFAULT_INPUTS, HANG, MAX_FAILURES, MEMORY, PARSERS, SLOW};
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::{mpsc, Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -195,7 +195,7 @@ fn report(name: &str, ext: &str, base: u64, failures: &[Failure]) -> String {
 /// Writes a failing input to target/fuzz-failures/ and returns where.
 pub(super) fn save(name: &str, ext: &str, label: &str, input: &str) -> PathBuf {
     let target = std::env::var_os("CARGO_TARGET_DIR")
-        .map_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("target"), PathBuf::from);
+        .map_or_else(|| crate::util::root().join("target"), PathBuf::from);
     let dir = target.join("fuzz-failures");
     let stem: String =
         label.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' }).collect();

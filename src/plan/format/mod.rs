@@ -38,7 +38,7 @@ pub enum Format {
     Lacam,
 }
 
-crate::named!(Format, "plan format", [
+crate::names::named!(Format, "plan format", [
     Format::Auto => "auto",
         "Detect from the first non-blank line: `{` is json, a CSV header with a `map_name` column is tracker, `Agent ` is eecbs, `key=value` is lacam",
     Format::Json => "json", "mapf-sat's plan JSON (`docs/plan.md`)",
@@ -47,7 +47,7 @@ crate::named!(Format, "plan format", [
     Format::Lacam => "lacam", "LaCAM / LaCAM3 / PIBT2 result files: `key=value` lines, then `solution=`",
 ]);
 
-crate::named!(OutputFormat, "plan format", [
+crate::names::named!(OutputFormat, "plan format", [
     OutputFormat::Json => "json", "mapf-sat's plan JSON (`docs/plan.md`), with every claim and iteration",
     OutputFormat::Tracker => "tracker", "MAPF Tracker results CSV: a header and the instance's row",
     OutputFormat::Lacam => "lacam", "LaCAM result file, which Kei18's mapf-visualizer opens",

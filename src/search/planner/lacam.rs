@@ -26,6 +26,7 @@
 //! per constraint node).
 
 use super::pibt::Pibt;
+use super::NONE;
 use crate::distances::Distances;
 use crate::graph::{Graph, Vertex};
 use crate::instance::Instance;
@@ -44,9 +45,6 @@ pub enum Found {
     /// `stop()` said so before either.
     Stopped,
 }
-
-/// "No agent" / "no vertex" / "no node" in the flat tables below (and PIBT's).
-pub(super) const NONE: u32 = u32::MAX;
 
 /// How often a revisit restarts from the initial configuration instead of re-pushing the
 /// revisited one (LaCAM3's random insertion: it shakes the search out of a region it

@@ -8,6 +8,9 @@
 //!   `sipp` (an agent replanned around everyone else by safe-interval A*) and, for small
 //!   neighbourhoods, the SAT engine's group formula solved optimally.
 
+/// "No agent" / "no vertex" / "no node" in the planner's flat tables.
+const NONE: u32 = u32::MAX;
+
 pub mod lacam;
 pub(crate) mod lns;
 mod pibt;

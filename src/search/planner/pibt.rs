@@ -11,7 +11,7 @@
 //! it. Under [`Model::Pebble`] an agent may not enter a vertex that is occupied now, so
 //! PIBT there never pushes (inheritance relies on following).
 
-use super::lacam::NONE;
+use super::NONE;
 use crate::graph::{Graph, Vertex};
 use crate::model::Model;
 use crate::rng::Rng;
