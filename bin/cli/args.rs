@@ -9,7 +9,7 @@ use mapf_sat::algorithm::{Algorithm, Eps};
 use mapf_sat::amo::Amo;
 use mapf_sat::cardinality::Cardinality;
 use mapf_sat::distances::Distances;
-use mapf_sat::encode::Params;
+use mapf_sat::encode::{Encoding, Params};
 use mapf_sat::instance::{json, movingai, Instance};
 use mapf_sat::model::Model;
 use mapf_sat::names::Named;
@@ -220,9 +220,13 @@ pub struct PlanFormatArgs {
     pub format: OutputFormat,
 }
 
-/// One formula's iteration: Delta and the horizon.
+/// One formula: the instance, the iteration (Delta and the horizon) and the choices
+/// that shape it, as mapf-encode writes it and mapf-decode rebuilds it.
 #[derive(Debug, Clone, Args)]
 pub struct IterationArgs {
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub instance: InstanceArgs,
     /// Delta: extra steps over each agent's shortest path (the iteration number).
     #[arg(long, short = 'd', default_value_t = 0, value_name = "D")]
     pub delta: u32,
@@ -235,6 +239,19 @@ pub struct IterationArgs {
 }
 
 impl IterationArgs {
+    /// Returns the distances of `instance` (the one these flags name) and the formula
+    /// these flags select for it.
+    ///
+    /// # Errors
+    /// As [`IterationArgs::params`]; [`Error::Unsolvable`] for an unreachable goal,
+    /// [`Error::Limit`] above `--max-clauses`.
+    pub fn encode(&self, instance: &Instance) -> Result<(Distances, Encoding)> {
+        let dist = Distances::new(instance)?;
+        let params = self.params(&dist)?;
+        let enc = mapf_sat::encode::encode_at_most(instance, &dist, &params, self.formula.max_clauses)?;
+        Ok((dist, enc))
+    }
+
     /// Returns the encoder parameters these flags select for an instance with `dist`.
     ///
     /// # Errors

@@ -5,8 +5,6 @@ use crate::error::{Error, Result};
 use clap::Parser;
 use mapf_sat::decode;
 use mapf_sat::decode::VarMap;
-use mapf_sat::distances::Distances;
-use mapf_sat::encode;
 use mapf_sat::exit;
 use mapf_sat::instance::{json, movingai, InputError, InputErrorKind, Instance};
 use mapf_sat::plan::{self, Claims, Meta, Plan};
@@ -43,8 +41,6 @@ pub struct Args {
     /// The solver's answer (default: stdin).
     #[arg(value_name = "ANSWER", default_value = "-")]
     answer: PathBuf,
-    #[command(flatten)]
-    instance: InstanceArgs,
     #[command(flatten)]
     iteration: IterationArgs,
     #[command(flatten)]
@@ -134,16 +130,14 @@ fn from_file(path: &Path, args: &InstanceArgs) -> Result<Formula> {
 
 /// Rebuilds the formula mapf-encode writes for these flags.
 fn rebuilt(args: &Args) -> Result<Formula> {
-    let instance = args.instance.load()?;
-    let dist = Distances::new(&instance)?;
-    let params = args.iteration.params(&dist)?;
-    let enc = encode::encode_at_most(&instance, &dist, &params, args.iteration.formula.max_clauses)?;
+    let instance = args.iteration.instance.load()?;
+    let (_, enc) = args.iteration.encode(&instance)?;
     let var_map = VarMap::of(&enc);
     Ok(Formula {
         name: "the rebuilt formula".into(),
         cnf: enc.cnf,
         var_map,
-        model: Some(params.model),
+        model: Some(args.iteration.formula.model.model),
         instance,
     })
 }
@@ -154,7 +148,7 @@ fn rebuilt(args: &Args) -> Result<Formula> {
 /// Whatever stopped it ([`Error`]); nothing is written then.
 pub fn run(args: &Args) -> Result<u8> {
     let f = match &args.cnf {
-        Some(path) => from_file(path, &args.instance)?,
+        Some(path) => from_file(path, &args.iteration.instance)?,
         None => rebuilt(args)?,
     };
     plan::format::writable(&f.instance, args.format.format)?;

@@ -1,9 +1,8 @@
 //! `mapf-encode`: its flags and the formula written.
 
-use crate::args::{InstanceArgs, IterationArgs, OutputArgs};
+use crate::args::{IterationArgs, OutputArgs};
 use crate::error::Result;
 use clap::Parser;
-use mapf_sat::distances::Distances;
 use mapf_sat::encode;
 use mapf_sat::exit;
 use mapf_sat::header;
@@ -22,8 +21,6 @@ use mapf_sat::header;
 #[command(name = "mapf-encode", version, about, long_about, max_term_width = 100)]
 pub struct Args {
     #[command(flatten)]
-    instance: InstanceArgs,
-    #[command(flatten)]
     iteration: IterationArgs,
     #[command(flatten)]
     output: OutputArgs,
@@ -38,11 +35,9 @@ pub struct Args {
 /// Whatever stopped it ([`crate::Error`]); nothing is written then.
 pub fn run(args: &Args) -> Result<u8> {
     args.iteration.formula.algorithm()?;
-    let instance = args.instance.load()?;
+    let instance = args.iteration.instance.load()?;
     let output = args.output.open(&instance.files())?;
-    let dist = Distances::new(&instance)?;
-    let params = args.iteration.params(&dist)?;
-    let enc = encode::encode_at_most(&instance, &dist, &params, args.iteration.formula.max_clauses)?;
+    let (dist, enc) = args.iteration.encode(&instance)?;
     let argv: Vec<String> = std::env::args().collect();
     let comments = header::comments("mapf-encode", &argv, &instance, &dist, &enc);
     output.write(|out| enc.cnf.write_dimacs(&comments, out))?;

@@ -28,7 +28,7 @@ pub use checker::{CheckError, Checker, Verdict};
 use crate::cnf::Cnf;
 use crate::header;
 use crate::plan::{self, Certificate, Iteration};
-use crate::solver::{fork_wrapped, Answer, Inner, Limits, Solve, SolverError};
+use crate::solver::{fork_wrapped, Answer, Answered, Inner, Limits, Solve, SolverError};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
@@ -117,13 +117,7 @@ impl State {
     }
 
     /// Solves with `inner`, asking for a proof, and certifies an UNSAT answer.
-    fn solve(
-        &self,
-        inner: &mut dyn Solve,
-        cnf: &Cnf,
-        comments: &[String],
-        limits: &Limits,
-    ) -> Result<Answer, SolverError> {
+    fn solve(&self, inner: &mut dyn Solve, cnf: &Cnf, comments: &[String], limits: &Limits) -> Answered {
         let call = self.calls.fetch_add(1, Ordering::Relaxed);
         let proof = self.dir.path().join(format!("proof-{call}.drat"));
         let answer = inner.solve_proving(cnf, comments, limits, &proof);
@@ -202,7 +196,7 @@ impl<I: Inner> Solve for Certifier<I> {
         self.inner.solver().name()
     }
 
-    fn solve(&mut self, cnf: &Cnf, comments: &[String], limits: &Limits) -> Result<Answer, SolverError> {
+    fn solve(&mut self, cnf: &Cnf, comments: &[String], limits: &Limits) -> Answered {
         match &self.state {
             Some(state) => state.solve(self.inner.solver_mut(), cnf, comments, limits),
             None => self.inner.solver_mut().solve(cnf, comments, limits),

@@ -39,7 +39,7 @@ use crate::header;
 use crate::instance::{Instance, Origin};
 use crate::plan;
 use crate::search::Config;
-use crate::solver::{fork_wrapped, Answer, Inner, Limits, Solve, SolverError};
+use crate::solver::{fork_wrapped, Answer, Answered, Inner, Limits, Solve};
 use std::io::{self, BufWriter, Write};
 use std::os::unix::fs::PermissionsExt;
 use std::path::{Path, PathBuf};
@@ -419,13 +419,7 @@ impl State {
 
 impl<I: Inner> Exporter<I> {
     /// Solves with the inner solver (with a proof path if given) and takes the answer.
-    fn forward(
-        &mut self,
-        cnf: &Cnf,
-        comments: &[String],
-        limits: &Limits,
-        proof: Option<&Path>,
-    ) -> Result<Answer, SolverError> {
+    fn forward(&mut self, cnf: &Cnf, comments: &[String], limits: &Limits, proof: Option<&Path>) -> Answered {
         let t0 = Instant::now();
         let inner = self.inner.solver_mut();
         let answer = match proof {
@@ -444,7 +438,7 @@ impl<I: Inner> Solve for Exporter<I> {
         self.inner.solver().name()
     }
 
-    fn solve(&mut self, cnf: &Cnf, comments: &[String], limits: &Limits) -> Result<Answer, SolverError> {
+    fn solve(&mut self, cnf: &Cnf, comments: &[String], limits: &Limits) -> Answered {
         self.forward(cnf, comments, limits, None)
     }
 
@@ -452,13 +446,7 @@ impl<I: Inner> Solve for Exporter<I> {
         self.inner.solver().writes_proofs()
     }
 
-    fn solve_proving(
-        &mut self,
-        cnf: &Cnf,
-        comments: &[String],
-        limits: &Limits,
-        proof: &Path,
-    ) -> Result<Answer, SolverError> {
+    fn solve_proving(&mut self, cnf: &Cnf, comments: &[String], limits: &Limits, proof: &Path) -> Answered {
         self.forward(cnf, comments, limits, Some(proof))
     }
 

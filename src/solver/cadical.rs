@@ -14,7 +14,7 @@
 //! CaDiCaL kept across calls, fed only the clauses added since the last one, deciding
 //! under assumptions (no proof: the engine's answers are not what `--certify` checks).
 
-use super::{check, Answer, Incremental, Limits, Solve, SolverError, Stopper, Verdict};
+use super::{check, Answer, Answered, Incremental, Limits, Solve, SolverError, Stopper, Verdict};
 use crate::cnf::Cnf;
 use cadical_sys::{CaDiCal, Status, Terminator};
 use std::path::Path;
@@ -42,7 +42,7 @@ impl EmbeddedCadical {
         EmbeddedCadical
     }
 
-    fn run(&self, cnf: &Cnf, limits: &Limits, proof: Option<&Path>) -> Result<Answer, SolverError> {
+    fn run(&self, cnf: &Cnf, limits: &Limits, proof: Option<&Path>) -> Answered {
         let io = |what: &str, source: std::io::Error| SolverError::Io {
             solver: NAME.into(),
             what: what.into(),
@@ -161,7 +161,7 @@ impl Solve for EmbeddedCadical {
         NAME.into()
     }
 
-    fn solve(&mut self, cnf: &Cnf, _comments: &[String], limits: &Limits) -> Result<Answer, SolverError> {
+    fn solve(&mut self, cnf: &Cnf, _comments: &[String], limits: &Limits) -> Answered {
         self.run(cnf, limits, None)
     }
 
@@ -169,13 +169,7 @@ impl Solve for EmbeddedCadical {
         true
     }
 
-    fn solve_proving(
-        &mut self,
-        cnf: &Cnf,
-        _comments: &[String],
-        limits: &Limits,
-        proof: &Path,
-    ) -> Result<Answer, SolverError> {
+    fn solve_proving(&mut self, cnf: &Cnf, _comments: &[String], limits: &Limits, proof: &Path) -> Answered {
         self.run(cnf, limits, Some(proof))
     }
 

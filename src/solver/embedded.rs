@@ -8,7 +8,7 @@
 //! Header comments are ignored (nothing is written out). The model is checked against
 //! the clauses like any other.
 
-use super::{check, Answer, Limits, Solve, SolverError, Stopper};
+use super::{check, Answer, Answered, Limits, Solve, SolverError, Stopper};
 use crate::cnf::Cnf;
 use batsat::{lbool, Callbacks, Lit, SolverInterface, SolverOpts};
 
@@ -42,7 +42,7 @@ impl Solve for Embedded {
         false
     }
 
-    fn solve(&mut self, cnf: &Cnf, _comments: &[String], limits: &Limits) -> Result<Answer, SolverError> {
+    fn solve(&mut self, cnf: &Cnf, _comments: &[String], limits: &Limits) -> Answered {
         let mut solver = batsat::Solver::new(SolverOpts::default(), Stop(Stopper::new(limits)));
         // vars[v - 1] is DIMACS variable v.
         let vars: Vec<batsat::Var> = (0..cnf.num_vars()).map(|_| solver.new_var_default()).collect();

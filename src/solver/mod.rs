@@ -31,6 +31,9 @@ pub use embedded::Embedded;
 pub use presets::{External, Output, Preset, PRESETS};
 pub use process::TERM_GRACE;
 
+/// What a solver call gives: an answer, or why there is none.
+pub type Answered = Result<Answer, SolverError>;
+
 use crate::cnf::Cnf;
 use std::cell::Cell;
 use std::fmt;
@@ -156,7 +159,7 @@ pub trait Solve {
     ///
     /// # Errors
     /// A [`SolverError`] for everything that is not a trustworthy answer; see there.
-    fn solve(&mut self, cnf: &Cnf, comments: &[String], limits: &Limits) -> Result<Answer, SolverError>;
+    fn solve(&mut self, cnf: &Cnf, comments: &[String], limits: &Limits) -> Answered;
 
     /// Returns whether [`Solve::solve`] uses its `comments` (it writes the formula out);
     /// callers may skip building them when not.
@@ -177,13 +180,7 @@ pub trait Solve {
     ///
     /// # Errors
     /// As [`Solve::solve`].
-    fn solve_proving(
-        &mut self,
-        cnf: &Cnf,
-        comments: &[String],
-        limits: &Limits,
-        proof: &Path,
-    ) -> Result<Answer, SolverError> {
+    fn solve_proving(&mut self, cnf: &Cnf, comments: &[String], limits: &Limits, proof: &Path) -> Answered {
         let _ = proof;
         self.solve(cnf, comments, limits)
     }
@@ -557,7 +554,7 @@ impl SolverError {
 }
 
 /// Returns the model in `literals` as the answer, after checking it against `cnf`.
-fn checked(solver: &str, cnf: &Cnf, literals: &[i32]) -> Result<Answer, SolverError> {
+fn checked(solver: &str, cnf: &Cnf, literals: &[i32]) -> Answered {
     check::model(cnf, literals).map(Answer::Sat).map_err(|e| SolverError::check(solver, e))
 }
 

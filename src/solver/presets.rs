@@ -13,7 +13,7 @@
 
 use super::output::{parse_competition, parse_minisat_result, Outcome};
 use super::process::{self, Job};
-use super::{checked, Answer, Exit, Limits, Solve, SolverError};
+use super::{checked, Answer, Answered, Exit, Limits, Solve, SolverError};
 use crate::cnf::Cnf;
 use std::ffi::{OsStr, OsString};
 use std::path::{Path, PathBuf};
@@ -252,7 +252,7 @@ impl External {
         finished: process::Finished,
         result_file: Option<String>,
         limits: &Limits,
-    ) -> Result<Answer, SolverError> {
+    ) -> Answered {
         let solver = self.name.clone();
         let stderr_tail = finished.stderr_tail;
         let Some(exit) = finished.exit else {
@@ -312,7 +312,7 @@ impl Solve for External {
         self.name.clone()
     }
 
-    fn solve(&mut self, cnf: &Cnf, comments: &[String], limits: &Limits) -> Result<Answer, SolverError> {
+    fn solve(&mut self, cnf: &Cnf, comments: &[String], limits: &Limits) -> Answered {
         self.run(cnf, comments, limits, None)
     }
 
@@ -320,13 +320,7 @@ impl Solve for External {
         self.proof != ProofArg::None
     }
 
-    fn solve_proving(
-        &mut self,
-        cnf: &Cnf,
-        comments: &[String],
-        limits: &Limits,
-        proof: &Path,
-    ) -> Result<Answer, SolverError> {
+    fn solve_proving(&mut self, cnf: &Cnf, comments: &[String], limits: &Limits, proof: &Path) -> Answered {
         self.run(cnf, comments, limits, Some(proof))
     }
 
@@ -338,13 +332,7 @@ impl Solve for External {
 impl External {
     /// Runs the solver on `cnf`, with `proof` as its proof file if given (a command
     /// line with `{proof}` otherwise gets a temp file that is removed).
-    fn run(
-        &mut self,
-        cnf: &Cnf,
-        comments: &[String],
-        limits: &Limits,
-        proof: Option<&Path>,
-    ) -> Result<Answer, SolverError> {
+    fn run(&mut self, cnf: &Cnf, comments: &[String], limits: &Limits, proof: Option<&Path>) -> Answered {
         let dir = self.temp_dir.clone().unwrap_or_else(std::env::temp_dir);
         let temp =
             |suffix: &str| tempfile::Builder::new().prefix("mapf-sat-").suffix(suffix).tempfile_in(&dir);
