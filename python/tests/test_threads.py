@@ -52,8 +52,11 @@ def test_pure_python_progresses_during_a_solve_in_the_main_thread(hard):
 
 CHILD = textwrap.dedent(
     f"""
-    import sys, time
+    import signal, sys, time
     import mapf_sat
+    # A child started from a shell without job control (`tests &` in a script) inherits
+    # SIGINT ignored, and Python then installs no handler: restore Python's own.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     inst = mapf_sat.Instance.from_movingai({str(HARD_MAP)!r}, {str(HARD_SCEN)!r}, agents={HARD_AGENTS})
     solver = sys.argv[1] if len(sys.argv) > 1 else None
     print("solving", flush=True)
