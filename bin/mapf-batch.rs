@@ -8,6 +8,6 @@ use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let args = cli::batch::Cli::parse();
-    cli::signals::install();
+    cli::signals::install("mapf-batch");
     cli::finish("mapf-batch", cli::batch::run(&args))
 }

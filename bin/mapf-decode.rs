@@ -7,6 +7,6 @@ use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let args = cli::decode::Args::parse();
-    cli::signals::install();
+    cli::signals::install("mapf-decode");
     cli::finish("mapf-decode", cli::decode::run(&args))
 }

@@ -8,6 +8,6 @@ use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let args = cli::drive::Args::parse();
-    cli::signals::install();
+    cli::signals::install("mapf-drive");
     cli::finish("mapf-drive", cli::drive::run(&args))
 }

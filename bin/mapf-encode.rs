@@ -7,6 +7,6 @@ use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let args = cli::encode::Args::parse();
-    cli::signals::install();
+    cli::signals::install("mapf-encode");
     cli::finish("mapf-encode", cli::encode::run(&args))
 }

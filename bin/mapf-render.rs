@@ -8,6 +8,6 @@ use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let args = cli::render::Args::parse();
-    cli::signals::install();
+    cli::signals::install("mapf-render");
     cli::finish("mapf-render", cli::render::run(&args))
 }

@@ -29,7 +29,7 @@ fi
 # The glue crate is its own workspace (python/Cargo.toml): format and lint it here.
 (cd python && cargo fmt --check && cargo clippy --locked --all-targets -- -D warnings)
 pip=("$work/venv/bin/python" -m pip --disable-pip-version-check)
-"${pip[@]}" install --quiet ./python pytest numpy pogema
+"${pip[@]}" install --quiet ./python pytest numpy pogema hypothesis
 [ -x target/debug/mapf-drive ] || cargo build --locked --bin mapf-drive
 export MAPF_DRIVE="$root/target/debug/mapf-drive"
 rc=0

@@ -159,10 +159,19 @@ impl Eps {
     }
 }
 
-/// An eps that is not a non-negative decimal of at most 18 decimal places.
+/// An eps that is not a non-negative decimal of at most 18 decimal places and at most
+/// `u64::MAX`.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("expected a non-negative decimal eps such as 0.1 or 1e-5 (at most 18 decimal places), found {0:?}")]
-pub struct ParseEpsError(String);
+pub enum ParseEpsError {
+    /// Not a decimal, or a negative one.
+    #[error(
+        "expected a non-negative decimal eps such as 0.1 or 1e-5 (at most 18 decimal places), found {0:?}"
+    )]
+    Malformed(String),
+    /// A decimal too large to keep exactly.
+    #[error("eps {0:?} is too large: at most {max}", max = u64::MAX)]
+    TooLarge(String),
+}
 
 impl FromStr for Eps {
     type Err = ParseEpsError;
@@ -170,15 +179,20 @@ impl FromStr for Eps {
     /// Parses `D`, `D.D...` or `.D...`, optionally with an exponent `e-5` / `E+2` (as
     /// plan files and other tools write small eps: `1e-05`), kept exact; no sign.
     fn from_str(s: &str) -> Result<Eps, ParseEpsError> {
-        let bad = || ParseEpsError(s.to_owned());
+        let bad = || ParseEpsError::Malformed(s.to_owned());
+        let large = || ParseEpsError::TooLarge(s.to_owned());
         let (mantissa, exp) = match s.split_once(['e', 'E']) {
             Some((m, e)) => (m, e.parse::<i32>().map_err(|_| bad())?),
             None => (s, 0),
         };
-        let Eps { mut units, scale } = parse_decimal(mantissa).ok_or_else(bad)?;
+        let Eps { mut units, scale } = parse_decimal(mantissa).ok_or_else(bad)?.ok_or_else(large)?;
         let mut scale = i64::from(scale) - i64::from(exp);
         while scale < 0 {
-            units = units.checked_mul(10).ok_or_else(bad)?;
+            units = match units.checked_mul(10) {
+                Some(u) => u,
+                None if units == 0 => 0,
+                None => return Err(large()),
+            };
             scale += 1;
         }
         let scale = u32::try_from(scale).map_err(|_| bad())?;
@@ -192,8 +206,9 @@ impl FromStr for Eps {
 }
 
 /// Returns the eps a plain decimal `D`, `D.D...` or `.D...` names (trailing zeros of
-/// the fraction dropped; the scale not yet bounded), or `None`.
-fn parse_decimal(s: &str) -> Option<Eps> {
+/// the fraction dropped; the scale not yet bounded): `None` if it is none, `Some(None)`
+/// if its digits do not fit a `u64`.
+fn parse_decimal(s: &str) -> Option<Option<Eps>> {
     let (int, frac) = s.split_once('.').unwrap_or((s, ""));
     if (int.is_empty() && frac.is_empty()) || !int.bytes().chain(frac.bytes()).all(|b| b.is_ascii_digit()) {
         return None;
@@ -202,8 +217,8 @@ fn parse_decimal(s: &str) -> Option<Eps> {
     let scale = u32::try_from(frac.len()).ok()?;
     let digits = format!("{int}{frac}");
     let digits = digits.trim_start_matches('0');
-    let units = if digits.is_empty() { 0 } else { digits.parse::<u64>().ok()? };
-    Some(Eps { units, scale })
+    let units = if digits.is_empty() { Some(0) } else { digits.parse::<u64>().ok() };
+    Some(units.map(|units| Eps { units, scale }))
 }
 
 impl fmt::Display for Eps {

@@ -136,7 +136,7 @@ pub struct Header {
 
 impl Header {
     /// Checks the variable map against the instance it is for: every layer's vertices
-    /// are the graph's, and every agent with layers has one per time `0..=mu`.
+    /// are the graph's, every agent the header counts has layers, one per time `0..=mu`.
     ///
     /// # Errors
     /// An [`InputError`](crate::instance::InputError) at the first layer line that
@@ -144,6 +144,20 @@ impl Header {
     pub fn check(&self, path: &str, num_vertices: usize) -> Result<(), crate::instance::InputError> {
         use crate::instance::{InputError, InputErrorKind};
         let mu = self.param("mu").and_then(|m| m.parse::<usize>().ok());
+        // Every agent the header counts has layer lines: one without is a cut header,
+        // not an agent the model lost.
+        let first = self.layer_lines.iter().flatten().min().copied().unwrap_or(1);
+        if let Some(a) = (0..self.agents).find(|&a| self.var_map.layers.get(a).map_or(true, Vec::is_empty)) {
+            let line = self.layer_lines.iter().skip(a).flatten().next().copied().unwrap_or(first);
+            return Err(InputError::at(
+                path,
+                line,
+                InputErrorKind::Message(format!(
+                    "the header counts {} agents, but agent {a} has no layer lines: the header is cut or edited",
+                    self.agents
+                )),
+            ));
+        }
         for (a, layers) in self.var_map.layers.iter().enumerate() {
             for (t, (_, vs)) in layers.iter().enumerate() {
                 if let Some(v) = vs.iter().find(|&&v| v as usize >= num_vertices) {

@@ -13,6 +13,7 @@
 //! once the stopped work has unwound, so the next call runs.
 
 use std::sync::atomic::{AtomicI32, Ordering};
+use std::sync::Arc;
 
 static SIGNAL: AtomicI32 = AtomicI32::new(0);
 
@@ -42,6 +43,37 @@ pub fn clear() {
     SIGNAL.store(0, Ordering::SeqCst);
 }
 
+/// One run's own stop flag beside the process's: what a host that runs several searches
+/// at once (Python threads) raises to stop one of them and no other. A run polls
+/// [`Interrupt::pending`], which is the process's signal if there is one, else its own.
+/// Clones share the flag.
+#[derive(Debug, Clone, Default)]
+pub struct Interrupt(Arc<AtomicI32>);
+
+impl Interrupt {
+    /// Stops the runs that hold this flag (or a clone of it) as `signal` would.
+    pub fn raise(&self, signal: i32) {
+        self.0.store(signal, Ordering::SeqCst);
+    }
+
+    /// Returns the signal that stops this run: the process's, or this flag's own.
+    #[must_use]
+    pub fn pending(&self) -> Option<i32> {
+        pending().or(match self.0.load(Ordering::SeqCst) {
+            0 => None,
+            s => Some(s),
+        })
+    }
+}
+
+impl PartialEq for Interrupt {
+    fn eq(&self, other: &Interrupt) -> bool {
+        Arc::ptr_eq(&self.0, &other.0)
+    }
+}
+
+impl Eq for Interrupt {}
+
 /// Raises the flag with [`MEMORY`] once this process's resident memory exceeds
 /// `limit` bytes, checked every 10 ms by a thread of its own (Linux: /proc/self/statm;
 /// elsewhere no check). Running work then stops as on a signal and writes what it has.
@@ -55,7 +87,8 @@ pub fn watch_memory(limit: u64) {
     if resident().is_none() {
         return;
     }
-    std::thread::spawn(move || loop {
+    // Without a thread to spare (a memory cap of the process itself) there is no watch.
+    let _ = std::thread::Builder::new().name("memory".into()).spawn(move || loop {
         if resident().is_some_and(|r| r > limit) {
             raise(MEMORY);
             return;

@@ -12,7 +12,8 @@
 //!   makes; a file being replaced keeps its mode.
 //! - A symlink is written through: its target is replaced, the link stays.
 //! - A path that exists and is not a regular file (`/dev/null`, a FIFO, a terminal) is
-//!   written to directly; renaming over it would replace the device with a file.
+//!   opened at once and written to directly; renaming over it would replace the device
+//!   with a file. A FIFO's open waits for a reader, before the work starts.
 //! - An output that is one of the run's inputs (the same device and inode, whatever the
 //!   spelling) is refused before anything is written.
 //! - `None` or `-` is stdout; a broken pipe there is the caller's to treat as success
@@ -22,6 +23,71 @@ use crate::interrupt::Guarded;
 use std::io::{self, BufWriter, Write};
 use std::os::unix::fs::{MetadataExt, PermissionsExt};
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+/// The output being written in place (stdout, a device, a FIFO) or opened in place, if
+/// one is: its name, since when, and the bytes that have gone out. Only such an output
+/// can block without end (a reader that stalls, a FIFO nobody opens), and a half-written
+/// one cannot be taken back: the binaries read this to end a blocked process after a
+/// signal and to say what went out ([`in_place`], [`cut_off`]).
+static IN_PLACE: Mutex<Option<InPlace>> = Mutex::new(None);
+
+#[derive(Debug, Clone)]
+struct InPlace {
+    name: String,
+    since: Instant,
+    sent: u64,
+    /// Whether the write went through to its end.
+    done: bool,
+}
+
+/// Returns the output now being opened or written in place, and how long that has taken.
+#[must_use]
+pub fn in_place() -> Option<(String, Duration)> {
+    let state = IN_PLACE.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    state.as_ref().filter(|s| !s.done).map(|s| (s.name.clone(), s.since.elapsed()))
+}
+
+/// Returns the output written in place whose write began and did not end, with the bytes
+/// that went out before it stopped (a cut-off result), if there is one.
+#[must_use]
+pub fn cut_off() -> Option<(String, u64)> {
+    let state = IN_PLACE.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    state.as_ref().filter(|s| !s.done && s.sent > 0).map(|s| (s.name.clone(), s.sent))
+}
+
+/// Notes that `name` is being opened or written in place from now on.
+fn begin(name: &str) {
+    let mut state = IN_PLACE.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    *state = Some(InPlace { name: name.to_owned(), since: Instant::now(), sent: 0, done: false });
+}
+
+/// Notes that the open or write in place went through.
+fn end() {
+    let mut state = IN_PLACE.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    if let Some(s) = state.as_mut() {
+        s.done = true;
+    }
+}
+
+/// A writer in place that counts the bytes that went out.
+struct Counted<W>(W);
+
+impl<W: Write> Write for Counted<W> {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        let n = self.0.write(buf)?;
+        let mut state = IN_PLACE.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        if let Some(s) = state.as_mut() {
+            s.sent += n as u64;
+        }
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        self.0.flush()
+    }
+}
 
 /// Why an output cannot be opened or written. The top layer maps `Io` to its I/O error
 /// (exit 2, a broken pipe on stdout to success) and `Refused` to a usage error (exit 2).
@@ -58,9 +124,9 @@ pub struct Output {
 #[derive(Debug)]
 enum Kind {
     Stdout,
-    /// An existing file that is not a regular file: written in place.
+    /// An existing file that is not a regular file, opened for writing in place.
     Direct {
-        path: PathBuf,
+        file: std::fs::File,
         name: String,
     },
     /// A regular file (or a new one): a temporary file beside `target`.
@@ -85,6 +151,22 @@ fn resolve(path: &Path) -> PathBuf {
         }
     }
     p
+}
+
+/// Returns the system's error under the temp file crate's, which names the hidden temp
+/// file (`.mapf-sat-XXXX.tmp`) and hides the errno: the message then names the path given,
+/// and Python can pick its `OSError` subclass.
+fn system_error(e: io::Error) -> io::Error {
+    if e.raw_os_error().is_some() {
+        return e;
+    }
+    // "No such file or directory (os error 2) at path ..."
+    let text = e.to_string();
+    let code = text.split_once("(os error ").and_then(|(_, rest)| rest.split(')').next()?.parse().ok());
+    match code {
+        Some(code) => io::Error::from_raw_os_error(code),
+        None => io::Error::from(e.kind()),
+    }
 }
 
 /// Returns whether `a` and `b` are the same file (device and inode).
@@ -126,8 +208,16 @@ impl Output {
             }
         }
         match existing {
+            // Opened now, as a shell redirection would (a FIFO waits for its reader here,
+            // before the work, where a signal still ends the wait: see the binaries).
             Some(meta) if !meta.is_file() => {
-                Ok(Output { kind: Kind::Direct { path: path.to_owned(), name } })
+                begin(&name);
+                let file = std::fs::OpenOptions::new()
+                    .write(true)
+                    .open(path)
+                    .map_err(|e| OutputError::io(name.clone(), e))?;
+                end();
+                Ok(Output { kind: Kind::Direct { file, name } })
             }
             _ => {
                 let target = resolve(path);
@@ -137,7 +227,7 @@ impl Output {
                     // The kernel applies the umask to this mode, as for any new file.
                     .permissions(std::fs::Permissions::from_mode(0o666))
                     .tempfile_in(folder(&target))
-                    .map_err(|e| OutputError::io(name.clone(), e))?;
+                    .map_err(|e| OutputError::io(name.clone(), system_error(e)))?;
                 let mode = existing.map(|m| m.permissions().mode() & 0o7777);
                 Ok(Output { kind: Kind::File { tmp, target, name, mode } })
             }
@@ -199,18 +289,18 @@ impl Output {
     pub fn stage(self, write: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> Result<Staged> {
         match self.kind {
             Kind::Stdout => {
+                begin("<stdout>");
                 let stdout = io::stdout();
-                let mut out = BufWriter::with_capacity(1 << 16, Guarded(stdout.lock()));
+                let mut out = BufWriter::with_capacity(1 << 16, Guarded(Counted(stdout.lock())));
                 write(&mut out).and_then(|()| out.flush()).map_err(|e| OutputError::io("<stdout>", e))?;
+                end();
                 Ok(Staged(None))
             }
-            Kind::Direct { path, name } => {
-                let file = std::fs::OpenOptions::new()
-                    .write(true)
-                    .open(&path)
-                    .map_err(|e| OutputError::io(name.clone(), e))?;
-                let mut out = BufWriter::with_capacity(1 << 16, Guarded(file));
+            Kind::Direct { file, name } => {
+                begin(&name);
+                let mut out = BufWriter::with_capacity(1 << 16, Guarded(Counted(file)));
                 write(&mut out).and_then(|()| out.flush()).map_err(|e| OutputError::io(name, e))?;
+                end();
                 Ok(Staged(None))
             }
             Kind::File { mut tmp, target, name, mode } => {

@@ -165,6 +165,49 @@ fn a_huge_timeout_is_refused_not_a_panic() {
     assert!(stderr(&o).contains("--timeout 100000000000000000000 is more than"), "{}", stderr(&o));
 }
 
+/// A negative number is the flag's value, refused by the flag's own check (not taken
+/// for an unknown flag), and an eps too large to keep is said to be too large.
+#[test]
+fn negative_and_huge_numbers_get_the_flags_own_message() {
+    for (args, said) in [
+        (&["--timeout", "-1"][..], "--timeout must be a non-negative number of seconds, not -1"),
+        (
+            &["--solver-timeout", "-2"][..],
+            "--solver-timeout must be a non-negative number of seconds, not -2",
+        ),
+        (&["--memory", "-5"][..], "invalid value '-5' for '--memory <MIB>'"),
+        (&["--eps", "1e300"][..], "eps \"1e300\" is too large"),
+        (&["--eps", "123456789012345678901"][..], "is too large"),
+    ] {
+        let o = output(bin("mapf-drive").args(["--map", MAP, "--scen", SCEN, "-k", "3"]).args(args));
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(said), "{args:?}: {}", stderr(&o));
+        assert!(!stderr(&o).contains("unexpected argument"), "{args:?}: {}", stderr(&o));
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let o = output(
+        bin("mapf-batch")
+            .args(["--scen", SCEN, "--agents", "2", "--memory", "-5", "-o"])
+            .arg(dir.path().join("r.csv")),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("invalid value '-5' for '--memory <MIB>'"), "{}", stderr(&o));
+}
+
+/// A control character in a LaCAM file's `map_file=` is escaped in the message, which
+/// stays one line.
+#[test]
+fn a_control_character_in_a_lacam_map_file_is_escaped() {
+    let dir = tempfile::tempdir().unwrap();
+    let plan = dir.path().join("plan.txt");
+    std::fs::write(&plan, "agents=3\nmap_file=x\u{0}\nfake\u{1b}[2J.map\nsolution=\n").unwrap();
+    let o = output(bin("mapf-validate").args(["--map", MAP, "--scen", SCEN, "-k", "3"]).arg(&plan));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(err.contains("map_file=x\\0"), "{err:?}");
+    assert!(!err.contains('\u{0}') && !err.contains('\u{1b}'), "{err:?}");
+}
+
 #[test]
 fn a_huge_makespan_or_delta_is_refused_before_allocation() {
     for b in ["mapf-encode", "mapf-decode"] {
@@ -221,6 +264,13 @@ fn a_corrupt_header_is_bad_input_at_its_line() {
     let o = decode(&text.replacen(&format!("{last}\n"), "", 1));
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("layer lines are missing"), "{}", stderr(&o));
+    // Every layer line of agent 0 removed: the header is cut, not the model.
+    let cut: String =
+        text.lines().filter(|l| !l.starts_with("c layer 0 ")).map(|l| format!("{l}\n")).collect();
+    let o = decode(&cut);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("bad.cnf:"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("agent 0 has no layer lines"), "{}", stderr(&o));
 }
 
 #[test]

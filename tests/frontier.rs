@@ -242,3 +242,38 @@ fn a_batch_limit_row_records_the_plans_cost_and_bound() {
         (field("sum_of_costs").parse().expect(&text), field("lower_bound").parse().expect(&text));
     assert!(lb <= soc, "{text}");
 }
+
+/// `--anytime` with bounded or unbounded keeps improving until `--timeout`, and a plan
+/// that keeps that algorithm's promise at the limit is solved (exit 0), with its bound.
+#[test]
+fn anytime_keeps_the_promise_of_bounded_and_unbounded() {
+    for (flags, eps) in [(&["--eps", "0.1"][..], Some(0.1)), (&["--unbounded"][..], None)] {
+        let args =
+            [&["--scen", SCEN, "--agents", HARD, "--timeout", "3", "--anytime", "-q"][..], flags].concat();
+        let (code, plan, stderr) = drive(&args);
+        assert_eq!(code, 0, "{flags:?}: {stderr}");
+        assert_eq!(plan["status"], "solved", "{flags:?}: {plan}");
+        let (cost, lower) = (num(&plan, "sum_of_costs"), num(&plan, "lower_bound"));
+        assert!(lower <= cost, "{flags:?}: {cost} below {lower}");
+        if let Some(eps) = eps {
+            assert!(cost as f64 <= (1.0 + eps) * lower as f64, "{flags:?}: {cost} above (1 + {eps}) {lower}");
+        }
+        assert_eq!(valid(HARD, &serde_json::to_vec(&plan).unwrap()), cost);
+    }
+}
+
+/// A cap on the SAT side (`--max-delta`, `--solver-timeout`) ends its search, not the
+/// improvement: `--anytime` goes on until `--timeout`.
+#[test]
+fn anytime_improves_until_the_timeout_whatever_caps_the_sat_side() {
+    for cap in [&["--max-delta", "0"][..], &["--solver-timeout", "0.2"][..]] {
+        let t0 = Instant::now();
+        let args =
+            [&["--scen", SCEN, "--agents", HARD, "--timeout", "3", "--anytime", "-q"][..], cap].concat();
+        let (code, plan, stderr) = drive(&args);
+        let took = t0.elapsed();
+        assert_eq!(code, 4, "{cap:?}: {stderr}");
+        limit_with_plan(&plan, HARD);
+        assert!(took >= Duration::from_millis(2800), "{cap:?}: stopped after {took:?}");
+    }
+}

@@ -134,6 +134,41 @@ fn tracker() {
     run(plan_target("tracker", "csv", &[Format::Tracker, Format::Auto]));
 }
 
+/// The tracker reader at scale: 10^5 rows (a whole-run file, a MAPF Tracker export),
+/// whole and cut or garbled at a few places, each read within [`SLOW`] (a reader that
+/// rescans the file for every row takes minutes here).
+#[test]
+fn tracker_at_100000_rows() {
+    let inst = movingai::load(Some(&fixture("empty-8-8.map")), &fixture("empty-8-8-random-1.scen"), Some(3))
+        .expect("instance");
+    let mut text = format!("{}\n", plan::format::tracker::HEADER);
+    for i in 0..100_000u32 {
+        // Rows of other instances, with the quoted multi-line plans the format has.
+        text.push_str(&format!("other-{},even,{},{},10,12,\"3r\nrrd\"\n", i % 97, i % 25 + 1, i % 40 + 1));
+    }
+    text.push_str("empty-8-8,random,1,3,16,16,\"3r3d\nrrdd\n5rd\"\n");
+    let mut seed = 0x2545_f491_u32;
+    let mut inputs = vec![text.clone()];
+    for _ in 0..8 {
+        seed = seed.wrapping_mul(1_103_515_245).wrapping_add(12_345);
+        let at = (seed as usize) % text.len();
+        let at = (at..text.len()).find(|&i| text.is_char_boundary(i)).unwrap_or(text.len());
+        let mut garbled = text.clone().into_bytes();
+        garbled[at] = b"\",\n9x"[(seed >> 28) as usize % 5];
+        inputs.push(String::from_utf8(garbled).unwrap_or_default());
+        inputs.push(text[..at].to_owned());
+    }
+    for (i, input) in inputs.iter().enumerate() {
+        let t0 = std::time::Instant::now();
+        let read = plan::read(input, "t.csv", &inst, Format::Tracker);
+        let took = t0.elapsed();
+        assert!(took < SLOW, "input {i} ({} bytes): {took:?}", input.len());
+        if let Err(e) = &read {
+            assert!(e.to_string().starts_with("t.csv"), "input {i}: {e}");
+        }
+    }
+}
+
 #[test]
 fn batch_list() {
     run(list_target());

@@ -5,6 +5,7 @@
 //! signal leaves no temp file.
 
 use crate::util::{bin, leftovers, output, stderr, MAP, SCEN};
+use std::os::fd::FromRawFd;
 use std::os::unix::fs::PermissionsExt;
 use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
@@ -211,4 +212,124 @@ fn encode_stopped_by_a_signal_leaves_no_temp_file() {
         assert!(!cnf.exists(), "a formula was written");
         assert!(leftovers(dir.path()).is_empty(), "{:?}", leftovers(dir.path()));
     }
+}
+
+/// Sends `signal` to the child.
+fn kill(child: &std::process::Child, signal: i32) {
+    // SAFETY: a signal to our own child.
+    unsafe { libc::kill(i32::try_from(child.id()).unwrap(), signal) };
+}
+
+/// Waits for `child` for at most `limit`; `None` (the child killed) if it did not end.
+fn wait_at_most(child: &mut std::process::Child, limit: Duration) -> Option<std::process::ExitStatus> {
+    use wait_timeout::ChildExt;
+    let status = child.wait_timeout(limit).unwrap();
+    if status.is_none() {
+        let _ = child.kill();
+        let _ = child.wait();
+    }
+    status
+}
+
+/// A FIFO nobody reads is opened before the search, as a shell redirection would, and a
+/// signal ends the wait in its open: exit 143 within the grace, saying so.
+#[test]
+fn a_signal_ends_a_wait_for_a_fifos_reader() {
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("plan.fifo");
+    let path = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
+    // SAFETY: mkfifo reads the path it is given.
+    assert_eq!(unsafe { libc::mkfifo(path.as_ptr(), 0o600) }, 0);
+    let mut child = bin("mapf-drive")
+        .args(["--scen", "fixtures/random-32-32-10-random-1.scen", "--agents", "20", "-o"])
+        .arg(&fifo)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(500));
+    let sent = Instant::now();
+    kill(&child, libc::SIGTERM);
+    let status =
+        wait_at_most(&mut child, Duration::from_secs(20)).expect("mapf-drive still waits for the FIFO");
+    assert!(sent.elapsed() < Duration::from_secs(10), "took {:?}", sent.elapsed());
+    assert_eq!(status.code(), Some(143));
+    let mut err = String::new();
+    std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut err).unwrap();
+    assert!(err.contains("interrupted by SIGTERM while blocked on"), "{err}");
+    assert!(err.contains("no result written"), "{err}");
+}
+
+/// Stdout into a pipe whose reader has stalled: after SIGTERM the process ends within the
+/// grace (at once on a second signal), and stderr says how much of the result went out.
+#[test]
+fn a_signal_ends_a_write_to_a_stalled_reader_and_says_what_went_out() {
+    for signals in [1, 2] {
+        let mut fds = [0i32; 2];
+        // SAFETY: pipe writes two descriptors into the array; F_SETPIPE_SZ shrinks the
+        // buffer to a page, so any plan fills it.
+        unsafe {
+            assert_eq!(libc::pipe(fds.as_mut_ptr()), 0);
+            libc::fcntl(fds[1], libc::F_SETPIPE_SZ, 4096);
+        }
+        // SAFETY: the write end is ours and handed to the child once.
+        let stdout = unsafe { Stdio::from_raw_fd(fds[1]) };
+        let mut child = bin("mapf-drive")
+            .args([
+                "--scen",
+                "fixtures/random-32-32-10-random-1.scen",
+                "--agents",
+                "100",
+                "--timeout",
+                "1",
+                "-q",
+            ])
+            .stdin(Stdio::null())
+            .stdout(stdout)
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        // The limit result is being written by now, and the pipe is full.
+        std::thread::sleep(Duration::from_millis(2500));
+        let sent = Instant::now();
+        for _ in 0..signals {
+            kill(&child, libc::SIGTERM);
+            std::thread::sleep(Duration::from_millis(100));
+        }
+        let status =
+            wait_at_most(&mut child, Duration::from_secs(20)).expect("mapf-drive still blocks in write");
+        let limit = if signals == 2 { Duration::from_secs(2) } else { Duration::from_secs(10) };
+        assert!(sent.elapsed() < limit, "{signals} signal(s): took {:?}", sent.elapsed());
+        assert_eq!(status.code(), Some(143));
+        let mut err = String::new();
+        std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut err).unwrap();
+        assert!(err.contains("interrupted by SIGTERM"), "{err}");
+        assert!(err.contains("bytes") && err.contains("cut off"), "{err}");
+        assert!(!err.contains("no result written"), "{err}");
+        // SAFETY: the read end is ours, closed once.
+        unsafe { libc::close(fds[0]) };
+    }
+}
+
+/// An output in a missing folder is named as given, not by its hidden temp file.
+#[test]
+fn an_output_in_a_missing_folder_is_named_as_given() {
+    let o = output(bin("mapf-drive").args([
+        "--map",
+        MAP,
+        "--scen",
+        SCEN,
+        "-k",
+        "3",
+        "-o",
+        "/nonexistent/x.json",
+    ]));
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert!(
+        err.contains("mapf-drive: error: /nonexistent/x.json: No such file or directory (os error 2)"),
+        "{err}"
+    );
+    assert!(!err.contains(".mapf-sat-"), "{err}");
 }

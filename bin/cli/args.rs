@@ -16,6 +16,7 @@ use mapf_sat::names::Named;
 use mapf_sat::output::Output;
 use mapf_sat::plan::format::Contents;
 use mapf_sat::plan::{Format, OutputFormat};
+use mapf_sat::search;
 use std::path::{Path, PathBuf};
 
 /// Returns the value parser of a choice flag: the names of the library's table
@@ -40,7 +41,7 @@ pub struct InstanceArgs {
     #[arg(long, value_name = "FILE", conflicts_with = "scen")]
     pub graph: Option<PathBuf>,
     /// Number of agents: the first K of the file (default: all).
-    #[arg(long, short = 'k', value_name = "K")]
+    #[arg(allow_negative_numbers = true, long, short = 'k', value_name = "K")]
     pub agents: Option<usize>,
 }
 
@@ -67,24 +68,23 @@ pub struct ModelArgs {
     pub model: Model,
 }
 
-/// The longest limit a flag takes, in seconds (about 31 years): beyond it a deadline
-/// could overflow the clock, and `0` already means no limit.
-pub const MAX_SECONDS: f64 = 1e9;
-
 /// Returns the limit `secs` of `flag` gives: `None` for 0 (no limit).
 ///
 /// # Errors
 /// [`Error::Usage`] for a negative, non-finite or too large number (above
-/// [`MAX_SECONDS`]).
+/// [`search::MAX_SECONDS`]).
 pub fn seconds(flag: &str, secs: f64) -> Result<Option<std::time::Duration>> {
-    match secs {
-        0.0 => Ok(None),
-        s if s.is_finite() && s > 0.0 && s <= MAX_SECONDS => Ok(Some(std::time::Duration::from_secs_f64(s))),
-        s if s.is_finite() && s > MAX_SECONDS => Err(Error::Usage(format!(
-            "{flag} {s} is more than {MAX_SECONDS:e} seconds (31 years); give 0 for no limit"
-        ))),
-        s => Err(Error::Usage(format!("{flag} must be a non-negative number of seconds, not {s}"))),
-    }
+    use search::{SecondsError, MAX_SECONDS};
+    search::time_limit(secs).map_err(|e| {
+        Error::Usage(match e {
+            SecondsError::TooLarge(s) if s.is_finite() => {
+                format!("{flag} {s} is more than {MAX_SECONDS:e} seconds (31 years); give 0 for no limit")
+            }
+            SecondsError::TooLarge(s) | SecondsError::Negative(s) => {
+                format!("{flag} must be a non-negative number of seconds, not {s}")
+            }
+        })
+    })
 }
 
 /// The choice of algorithm and encodings that shapes every formula.
@@ -96,7 +96,7 @@ pub struct FormulaArgs {
     pub algorithm: Option<Algorithm>,
     /// Suboptimality factor of the bounded algorithm (implies --algorithm bounded): the
     /// plan costs at most (1 + EPS) times the optimum.
-    #[arg(long, value_name = "EPS")]
+    #[arg(allow_negative_numbers = true, long, value_name = "EPS")]
     pub eps: Option<Eps>,
     /// Shorthand for --algorithm unbounded.
     #[arg(long, conflicts_with = "eps")]
@@ -118,7 +118,7 @@ pub struct FormulaArgs {
     pub cardinality: Option<Cardinality>,
     /// Refuse, before building it, a formula that could have more clauses than this
     /// (the default needs about 4 GB).
-    #[arg(long, value_name = "N", default_value_t = mapf_sat::encode::DEFAULT_MAX_CLAUSES)]
+    #[arg(allow_negative_numbers = true, long, value_name = "N", default_value_t = mapf_sat::encode::DEFAULT_MAX_CLAUSES)]
     pub max_clauses: u64,
 }
 
@@ -228,10 +228,10 @@ pub struct IterationArgs {
     #[allow(missing_docs)]
     pub instance: InstanceArgs,
     /// Delta: extra steps over each agent's shortest path (the iteration number).
-    #[arg(long, short = 'd', default_value_t = 0, value_name = "D")]
+    #[arg(allow_negative_numbers = true, long, short = 'd', default_value_t = 0, value_name = "D")]
     pub delta: u32,
     /// Makespan bound mu (default: mu0 + Delta).
-    #[arg(long, value_name = "MU")]
+    #[arg(allow_negative_numbers = true, long, value_name = "MU")]
     pub makespan: Option<u32>,
     #[command(flatten)]
     #[allow(missing_docs)]
@@ -293,13 +293,25 @@ pub struct ExportArgs {
     #[arg(long, requires = "export", help_heading = "Benchmark export")]
     pub export_all: bool,
     /// With --export: keep only formulas the solver needed at least SECS for.
-    #[arg(long, value_name = "SECS", requires = "export", help_heading = "Benchmark export")]
+    #[arg(
+        allow_negative_numbers = true,
+        long,
+        value_name = "SECS",
+        requires = "export",
+        help_heading = "Benchmark export"
+    )]
     pub export_min_seconds: Option<f64>,
     /// With --export: keep only formulas the solver needed at most SECS for.
-    #[arg(long, value_name = "SECS", requires = "export", help_heading = "Benchmark export")]
+    #[arg(
+        allow_negative_numbers = true,
+        long,
+        value_name = "SECS",
+        requires = "export",
+        help_heading = "Benchmark export"
+    )]
     pub export_max_seconds: Option<f64>,
     /// With --export: xz preset, 0 (fastest) to 9 (smallest).
-    #[arg(long, value_name = "N", default_value_t = mapf_sat::export::DEFAULT_XZ_LEVEL,
+    #[arg(allow_negative_numbers = true, long, value_name = "N", default_value_t = mapf_sat::export::DEFAULT_XZ_LEVEL,
           requires = "export", help_heading = "Benchmark export")]
     pub export_xz_level: u32,
 }
@@ -345,6 +357,7 @@ pub struct CertifyArgs {
     pub certify_checker: String,
     /// With --certify: wall-clock limit for one proof check, in seconds (0: none).
     #[arg(
+        allow_negative_numbers = true,
         long,
         value_name = "SECS",
         default_value_t = 0.0,

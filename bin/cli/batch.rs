@@ -51,7 +51,7 @@ pub struct SourceArgs {
     #[arg(long, value_name = "FILES", num_args = 1.., conflicts_with = "list", requires = "agents")]
     scen: Vec<String>,
     /// With --scen: K, or the ladder A:B (every K) or A:B:STEP.
-    #[arg(long, short = 'k', value_name = "K", requires = "scen")]
+    #[arg(allow_negative_numbers = true, long, short = 'k', value_name = "K", requires = "scen")]
     agents: Option<String>,
     /// With --scen: the .map file (default: the map each scen names).
     #[arg(long, value_name = "FILE", requires = "scen")]
@@ -60,7 +60,7 @@ pub struct SourceArgs {
     #[arg(long, value_name = "ALGORITHM", requires = "scen")]
     algorithm: Option<String>,
     /// With --scen: eps of the bounded algorithm.
-    #[arg(long, value_name = "EPS", requires = "scen")]
+    #[arg(allow_negative_numbers = true, long, value_name = "EPS", requires = "scen")]
     eps: Option<String>,
     /// With --scen: standard or pebble [default: standard].
     #[arg(long, value_name = "MODEL", requires = "scen")]
@@ -119,19 +119,19 @@ pub struct RunArgs {
     output: Option<PathBuf>,
     /// Rows run at once: ladders, or with --all-rungs their rungs too; each row is a
     /// mapf-drive process (which solves two Deltas at once by default: see its --jobs).
-    #[arg(long, short = 'j', value_name = "N", default_value_t = 1,
+    #[arg(allow_negative_numbers = true, long, short = 'j', value_name = "N", default_value_t = 1,
           value_parser = clap::value_parser!(u16).range(1..=256))]
     jobs: u16,
     /// Wall-clock limit of each row, in seconds (mapf-drive --timeout; 0: none); a row
     /// that does not stop by itself is killed 5 s later.
-    #[arg(long, value_name = "SECS", default_value_t = 300.0)]
+    #[arg(allow_negative_numbers = true, long, value_name = "SECS", default_value_t = 300.0)]
     timeout: f64,
     /// Address-space limit of each row's mapf-drive (and of each solver process it
     /// starts), in MiB (0: none) [default: physical memory / --jobs].
-    #[arg(long, value_name = "MIB")]
+    #[arg(allow_negative_numbers = true, long, value_name = "MIB")]
     memory: Option<u64>,
     /// Run only shard I of N: every N-th ladder from the I-th (1 <= I <= N).
-    #[arg(long, value_name = "I/N", value_parser = list::parse_shard)]
+    #[arg(allow_negative_numbers = true, long, value_name = "I/N", value_parser = list::parse_shard)]
     shard: Option<(usize, usize)>,
     /// Also write each plan (solved, or the best one found at a limit) into DIR, as
     /// DIR/NAME.json (or .csv, .txt: see --plans-format).

@@ -64,24 +64,26 @@ pub struct Args {
     #[arg(long, value_name = "SOLVER", default_value = solver::DEFAULT_SPEC)]
     solver: String,
     /// Wall-clock limit for the whole search, in seconds (0: none).
-    #[arg(long, value_name = "SECS", default_value_t = 300.0)]
+    #[arg(allow_negative_numbers = true, long, value_name = "SECS", default_value_t = 300.0)]
     timeout: f64,
     /// Wall-clock limit for one solver call, in seconds (default: what is left of --timeout).
-    #[arg(long, value_name = "SECS")]
+    #[arg(allow_negative_numbers = true, long, value_name = "SECS")]
     solver_timeout: Option<f64>,
     /// Resident-memory limit of this process, in MiB (0: none): past it the run stops as
     /// at --timeout and writes the limit result with the best plan found (checked every
     /// 10 ms on Linux; a solver process's memory is its own).
-    #[arg(long, value_name = "MIB", default_value_t = 0)]
+    #[arg(allow_negative_numbers = true, long, value_name = "MIB", default_value_t = 0)]
     memory: u64,
     /// Largest Delta to try before giving up (the default engine: in any one group).
-    #[arg(long, value_name = "D")]
+    #[arg(allow_negative_numbers = true, long, value_name = "D")]
     max_delta: Option<u32>,
-    /// The classic loop: how many Deltas to solve at once (1 to 64), a thread, solver
-    /// process and formula in memory each: the smallest ones not answered yet, so the
-    /// answers are those of one at a time, sooner [default: 2, or 1 on a one-core
-    /// machine]. The default engine solves one group at a time whatever N is.
-    #[arg(long, short = 'j', value_name = "N", value_parser = clap::value_parser!(u16).range(1..=64))]
+    /// Cores to keep busy (1 to 64; at most the processors the run may use, its CPU
+    /// affinity and quota) [default: 2, or 1 on a one-core machine]. The SAT side keeps
+    /// one (the classic loop: it solves N Deltas at once, a thread, solver process and
+    /// formula each, the smallest ones not answered yet, so the answers are those of one
+    /// at a time, sooner), the planner the rest; with none left, one planner thread shares
+    /// a core within a budget that leaves the proof most of it (docs/engine.md).
+    #[arg(allow_negative_numbers = true, long, short = 'j', value_name = "N", value_parser = clap::value_parser!(u16).range(1..=64))]
     jobs: Option<u16>,
     /// The search: default (independence detection, incremental solving, lazy widening,
     /// lazy conflicts for bounded, a lower bound first; docs/engine.md) or classic (the paper's loop,
@@ -122,13 +124,13 @@ pub struct Args {
     /// algorithm would stop at: the constructive planner's first plan, made cheaper by
     /// neighbourhood search (A* and optimal SAT repairs), against the lower bound the SAT
     /// search keeps raising; writes the best plan with its proven lower bound (a limit
-    /// result, exit 4, when the optimum is not proven in time). --jobs N runs N - 1
-    /// planner threads beside the SAT search.
+    /// result, exit 4, when the optimum is not proven in time; with --eps or --unbounded,
+    /// a plan that keeps that algorithm's promise is solved, exit 0).
     #[arg(long)]
     anytime: bool,
     /// Seed of the constructive planner's and the neighbourhood search's random choices
     /// (planner thread k draws from seed + k).
-    #[arg(long, value_name = "N", default_value_t = 0)]
+    #[arg(allow_negative_numbers = true, long, value_name = "N", default_value_t = 0)]
     seed: u64,
     /// No progress lines on stderr.
     #[arg(long, short = 'q')]
@@ -180,6 +182,7 @@ impl Args {
             refute: self.certify.certify,
             anytime: self.anytime,
             seed: self.seed,
+            ..Config::default()
         })
     }
 }

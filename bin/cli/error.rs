@@ -209,11 +209,19 @@ pub fn finish(program: &str, result: Result<u8>) -> ExitCode {
         // a killed solver): report the signal.
         Err(_) if mapf_sat::interrupt::pending().is_some() => {
             let signal = mapf_sat::interrupt::pending().unwrap_or(libc::SIGTERM);
-            crate::diag!(
-                "{program}: interrupted by {}; no result written",
-                mapf_sat::interrupt::name(signal)
-            );
-            ExitCode::from(Error::Interrupted(signal).exit_code())
+            let code = Error::Interrupted(signal).exit_code();
+            let name = mapf_sat::interrupt::name(signal);
+            if let Some((output, bytes)) = mapf_sat::output::cut_off() {
+                crate::diag!(
+                    "{program}: interrupted by {name}; the result on {output} is cut off after {bytes} bytes"
+                );
+                // What is left in stdout's buffer is more of a cut-off result, and its
+                // flush at exit would block on the reader that stalled: end here.
+                // SAFETY: _exit ends the process at once; nothing is left to clean up.
+                unsafe { libc::_exit(i32::from(code)) }
+            }
+            crate::diag!("{program}: interrupted by {name}; no result written");
+            ExitCode::from(code)
         }
         Err(e) => {
             crate::diag!("{program}: error: {e}");

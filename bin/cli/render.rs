@@ -37,10 +37,16 @@ pub struct Args {
     #[arg(long, conflicts_with = "time")]
     animate: bool,
     /// With --animate: seconds per time step.
-    #[arg(long, value_name = "SECS", default_value_t = 0.5, requires = "animate")]
+    #[arg(
+        allow_negative_numbers = true,
+        long,
+        value_name = "SECS",
+        default_value_t = 0.5,
+        requires = "animate"
+    )]
     step_seconds: f64,
     /// Draw the positions at time T only (after its arrival an agent stays at its goal).
-    #[arg(long, value_name = "T")]
+    #[arg(allow_negative_numbers = true, long, value_name = "T")]
     time: Option<usize>,
     /// Also write the picture as a PNG, rasterised by resvg (an animation: its first frame).
     #[arg(long, value_name = "FILE")]

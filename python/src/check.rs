@@ -61,45 +61,47 @@ pub fn validate(
     paths: &Bound<'_, PyAny>,
     model: &str,
 ) -> PyResult<Validation> {
-    let model = choice::<mapf_sat::Model>("model", model)?;
-    let paths = if paths.hasattr("paths")? && paths.hasattr("status")? {
-        paths.getattr("paths")?
-    } else {
-        paths.clone()
-    };
-    let mut cells = Vec::new();
-    let iter = paths
-        .try_iter()
-        .map_err(|_| InputError::new_err("paths: expected one sequence of (row, col) per agent"))?;
-    for (a, path) in iter.enumerate() {
-        let path = path?;
-        let steps = path.try_iter().map_err(|_| {
-            InputError::new_err(format!("paths[{a}]: expected a sequence of (row, col) pairs"))
-        })?;
-        cells.push(
-            steps
-                .enumerate()
-                .map(|(t, c)| pair(&format!("paths[{a}][{t}]"), &c?))
-                .collect::<PyResult<Vec<_>>>()?,
-        );
-    }
-    let inner = &instance.inner;
-    py.detach(|| {
-        guard(|| {
-            let file = plan_file(inner, &cells);
-            Ok(match validator::check_file(inner, &file, model) {
-                Ok(r) => Validation {
-                    valid: true,
-                    sum_of_costs: Some(r.sum_of_costs),
-                    makespan: Some(r.makespan),
-                    error: None,
-                },
-                Err(v) => Validation {
-                    valid: false,
-                    sum_of_costs: None,
-                    makespan: None,
-                    error: Some(v.to_string()),
-                },
+    guard(|| {
+        let model = choice::<mapf_sat::Model>("model", model)?;
+        let paths = if paths.hasattr("paths")? && paths.hasattr("status")? {
+            paths.getattr("paths")?
+        } else {
+            paths.clone()
+        };
+        let mut cells = Vec::new();
+        let iter = paths
+            .try_iter()
+            .map_err(|_| InputError::new_err("paths: expected one sequence of (row, col) per agent"))?;
+        for (a, path) in iter.enumerate() {
+            let path = path?;
+            let steps = path.try_iter().map_err(|_| {
+                InputError::new_err(format!("paths[{a}]: expected a sequence of (row, col) pairs"))
+            })?;
+            cells.push(
+                steps
+                    .enumerate()
+                    .map(|(t, c)| pair(&format!("paths[{a}][{t}]"), &c?))
+                    .collect::<PyResult<Vec<_>>>()?,
+            );
+        }
+        let inner = &instance.inner;
+        py.detach(|| {
+            guard(|| {
+                let file = plan_file(inner, &cells);
+                Ok(match validator::check_file(inner, &file, model) {
+                    Ok(r) => Validation {
+                        valid: true,
+                        sum_of_costs: Some(r.sum_of_costs),
+                        makespan: Some(r.makespan),
+                        error: None,
+                    },
+                    Err(v) => Validation {
+                        valid: false,
+                        sum_of_costs: None,
+                        makespan: None,
+                        error: Some(v.to_string()),
+                    },
+                })
             })
         })
     })
@@ -158,30 +160,32 @@ pub fn encode(
     eps: Option<f64>,
     model: &str,
 ) -> PyResult<String> {
-    let algorithm = choice::<Algorithm>("algorithm", algorithm)?;
-    let eps_value = crate::solve::eps_of(algorithm, eps)?;
-    let model_value = choice::<mapf_sat::Model>("model", model)?;
-    let mut argv = vec![
-        "mapf_sat.encode".to_owned(),
-        format!("delta={delta}"),
-        format!("algorithm={}", algorithm.name()),
-    ];
-    if algorithm == Algorithm::Bounded {
-        argv.push(format!("eps={eps_value}"));
-    }
-    argv.push(format!("model={}", model_value.name()));
-    let inner = &instance.inner;
-    py.detach(|| {
-        guard(|| {
-            let dist = Distances::new(inner).map_err(ToPyErr::to_py)?;
-            let params = Params::iteration(model_value, algorithm, eps_value, &dist, delta, None)
-                .map_err(|_| pyo3::exceptions::PyValueError::new_err("delta too large"))?;
-            let enc = encoder::encode_at_most(inner, &dist, &params, encoder::DEFAULT_MAX_CLAUSES)
-                .map_err(ToPyErr::to_py)?;
-            let comments = header::comments("mapf_sat.encode", &argv, inner, &dist, &enc);
-            let mut out = Vec::new();
-            enc.cnf.write_dimacs(&comments, &mut out).map_err(|e| crate::os_err("<dimacs>", &e))?;
-            String::from_utf8(out).map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))
+    guard(|| {
+        let algorithm = choice::<Algorithm>("algorithm", algorithm)?;
+        let eps_value = crate::solve::eps_of(algorithm, eps)?;
+        let model_value = choice::<mapf_sat::Model>("model", model)?;
+        let mut argv = vec![
+            "mapf_sat.encode".to_owned(),
+            format!("delta={delta}"),
+            format!("algorithm={}", algorithm.name()),
+        ];
+        if algorithm == Algorithm::Bounded {
+            argv.push(format!("eps={eps_value}"));
+        }
+        argv.push(format!("model={}", model_value.name()));
+        let inner = &instance.inner;
+        py.detach(|| {
+            guard(|| {
+                let dist = Distances::new(inner).map_err(ToPyErr::to_py)?;
+                let params = Params::iteration(model_value, algorithm, eps_value, &dist, delta, None)
+                    .map_err(|_| pyo3::exceptions::PyValueError::new_err("delta too large"))?;
+                let enc = encoder::encode_at_most(inner, &dist, &params, encoder::DEFAULT_MAX_CLAUSES)
+                    .map_err(ToPyErr::to_py)?;
+                let comments = header::comments("mapf_sat.encode", &argv, inner, &dist, &enc);
+                let mut out = Vec::new();
+                enc.cnf.write_dimacs(&comments, &mut out).map_err(|e| crate::os_err("<dimacs>", &e))?;
+                String::from_utf8(out).map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))
+            })
         })
     })
 }

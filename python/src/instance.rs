@@ -37,12 +37,14 @@ impl Instance {
         starts: &Bound<'_, PyAny>,
         goals: &Bound<'_, PyAny>,
     ) -> PyResult<Instance> {
-        let (height, width, passable) = grid_cells(grid)?;
-        let starts = cells("starts", starts)?;
-        let goals = cells("goals", goals)?;
         guard(|| {
-            let instance = build(height, width, passable, &starts, &goals)?;
-            Ok(Instance { inner: Arc::new(instance) })
+            let (height, width, passable) = grid_cells(grid)?;
+            let starts = cells("starts", starts)?;
+            let goals = cells("goals", goals)?;
+            guard(|| {
+                let instance = build(height, width, passable, &starts, &goals)?;
+                Ok(Instance { inner: Arc::new(instance) })
+            })
         })
     }
 
@@ -59,9 +61,11 @@ impl Instance {
         scen: PathBuf,
         agents: Option<usize>,
     ) -> PyResult<Instance> {
-        let loaded =
-            py.detach(|| guard(|| movingai::load(map.as_deref(), &scen, agents).map_err(input_err)))?;
-        Ok(Instance { inner: Arc::new(loaded) })
+        guard(|| {
+            let loaded =
+                py.detach(|| guard(|| movingai::load(map.as_deref(), &scen, agents).map_err(input_err)))?;
+            Ok(Instance { inner: Arc::new(loaded) })
+        })
     }
 
     /// Number of agents.
@@ -132,44 +136,55 @@ impl Instance {
     }
 }
 
-/// Returns a grid's height, width and row-major passability.
+/// Returns a grid's height, width and row-major passability. Sizes are checked before
+/// cells are read, and a numpy array is read from its buffer (one byte a cell), not as
+/// Python objects.
 fn grid_cells(grid: &Bound<'_, PyAny>) -> PyResult<(usize, usize, Vec<bool>)> {
     if grid.is_instance_of::<PyString>() {
         return Err(InputError::new_err("grid: expected a list of row strings or a 2-D array, found a str"));
     }
-    let rows = if grid.hasattr("ndim")? && grid.hasattr("tolist")? {
-        let ndim: usize = grid.getattr("ndim")?.extract()?;
-        if ndim != 2 {
-            return Err(InputError::new_err(format!("grid: expected a 2-D array, found {ndim} dimensions")));
-        }
-        grid.call_method0("tolist")?
-    } else {
-        grid.clone()
-    };
+    if grid.hasattr("ndim")? && grid.hasattr("shape")? && grid.hasattr("astype")? {
+        return array_cells(grid);
+    }
     let mut passable = Vec::new();
     let mut width = None;
     let mut height = 0;
-    let iter = rows
+    let iter = grid
         .try_iter()
         .map_err(|_| InputError::new_err("grid: expected a list of row strings or a 2-D array"))?;
     for (r, row) in iter.enumerate() {
         let row = row?;
-        let before = passable.len();
-        if let Ok(s) = row.downcast::<PyString>() {
-            passable.extend(s.to_cow()?.chars().map(|ch| matches!(ch, '.' | 'G' | 'S')));
-        } else {
-            let items = row.try_iter().map_err(|_| {
-                InputError::new_err(format!("grid row {r}: expected a str or a sequence of bools"))
-            })?;
-            for (c, item) in items.enumerate() {
-                passable.push(!obstacle(&item?).ok_or_else(|| {
-                    InputError::new_err(format!(
-                        "grid[{r}][{c}]: expected a bool (True = obstacle) or a number"
-                    ))
-                })?);
-            }
+        if r >= MAX_SIDE {
+            return Err(InputError::new_err(format!(
+                "grid has more than {MAX_SIDE} rows: at most {MAX_SIDE} per side"
+            )));
         }
-        let found = passable.len() - before;
+        let found = match row.downcast::<PyString>() {
+            Ok(s) => {
+                let text = s.to_cow()?;
+                side(r, text.chars().count())?;
+                passable.extend(text.chars().map(|ch| matches!(ch, '.' | 'G' | 'S')));
+                text.chars().count()
+            }
+            Err(_) => {
+                let items = row.try_iter().map_err(|_| {
+                    InputError::new_err(format!("grid row {r}: expected a str or a sequence of bools"))
+                })?;
+                if let Ok(n) = row.len() {
+                    side(r, n)?;
+                }
+                let before = passable.len();
+                for (c, item) in items.enumerate() {
+                    side(r, c + 1)?;
+                    passable.push(!obstacle(&item?).ok_or_else(|| {
+                        InputError::new_err(format!(
+                            "grid[{r}][{c}]: expected a bool (True = obstacle) or a number"
+                        ))
+                    })?);
+                }
+                passable.len() - before
+            }
+        };
         match width {
             None if found == 0 => return Err(InputError::new_err("grid row 0 is empty")),
             None => width = Some(found),
@@ -181,12 +196,53 @@ fn grid_cells(grid: &Bound<'_, PyAny>) -> PyResult<(usize, usize, Vec<bool>)> {
         height += 1;
     }
     let Some(width) = width else { return Err(InputError::new_err("grid has no rows")) };
+    Ok((height, width, passable))
+}
+
+/// Refuses a row of more than [`MAX_SIDE`] cells before it is read on.
+fn side(row: usize, cells: usize) -> PyResult<()> {
+    if cells > MAX_SIDE {
+        return Err(InputError::new_err(format!(
+            "grid row {row} has more than {MAX_SIDE} cells: at most {MAX_SIDE} per side"
+        )));
+    }
+    Ok(())
+}
+
+/// Returns a 2-D array's height, width and passability, checking its shape first and
+/// reading its cells as bytes (`astype(bool).tobytes()`, row-major).
+fn array_cells(grid: &Bound<'_, PyAny>) -> PyResult<(usize, usize, Vec<bool>)> {
+    let ndim: usize = grid.getattr("ndim")?.extract()?;
+    if ndim != 2 {
+        return Err(InputError::new_err(format!("grid: expected a 2-D array, found {ndim} dimensions")));
+    }
+    let (height, width): (usize, usize) = grid.getattr("shape")?.extract()?;
+    if height == 0 {
+        return Err(InputError::new_err("grid has no rows"));
+    }
+    if width == 0 {
+        return Err(InputError::new_err("grid row 0 is empty"));
+    }
     if width > MAX_SIDE || height > MAX_SIDE {
         return Err(InputError::new_err(format!(
             "grid of {height}x{width} cells: at most {MAX_SIDE} per side"
         )));
     }
-    Ok((height, width, passable))
+    let cells = grid
+        .call_method1("astype", ("bool",))
+        .and_then(|b| b.call_method1("tobytes", ("C",)))
+        .map_err(|e| InputError::new_err(format!("grid: expected an array of bools or numbers ({e})")))?;
+    let bytes = cells
+        .downcast::<pyo3::types::PyBytes>()
+        .map_err(|_| InputError::new_err("grid: tobytes() gave no bytes"))?
+        .as_bytes();
+    if bytes.len() != height * width {
+        return Err(InputError::new_err(format!(
+            "grid: {} cells read, expected {height}x{width}",
+            bytes.len()
+        )));
+    }
+    Ok((height, width, bytes.iter().map(|&b| b == 0).collect()))
 }
 
 /// Returns whether a grid entry is an obstacle: a bool, or a number other than 0.

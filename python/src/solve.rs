@@ -3,24 +3,23 @@
 //!
 //! Python's own SIGINT handler keeps the signal: the calling thread wakes every
 //! [`POLL`], runs `Python::check_signals` (Python's handler, `KeyboardInterrupt` by
-//! default), and when that raises, [`mapf_sat::interrupt::raise`]s the library's flag,
-//! which the search, the embedded solver and the solver-process runner poll; it waits
-//! for the worker to unwind and returns the exception. The flag is cleared when the last
-//! running solve returns, so the next call runs. Process signal dispositions are never
-//! changed.
+//! default), and when that raises, raises this solve's own stop flag
+//! ([`mapf_sat::interrupt::Interrupt`]), which its search, its embedded solver and its
+//! solver processes poll; it waits for the worker to unwind and returns the exception.
+//! Only that solve stops: a solve on another thread goes on. Process signal dispositions
+//! are never changed.
 
 use crate::instance::Instance;
 use crate::{choice, guard, panic_err, ToPyErr};
 use mapf_sat::algorithm::{Algorithm, Eps};
-use mapf_sat::interrupt;
 use mapf_sat::plan::{self, OutputFormat, Plan};
-use mapf_sat::search::{self, Config, Error, Guarantee, Outcome, Partial, Techniques};
+use mapf_sat::search::{self, Config, Error, Guarantee, Outcome, Partial, Spelling, Techniques};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use std::path::PathBuf;
 use std::sync::mpsc;
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// How often the calling thread looks at Python's signals while a solve runs.
@@ -28,29 +27,6 @@ const POLL: Duration = Duration::from_millis(50);
 
 /// The worker's stack: the main thread's usual 8 MiB and then some (only touched pages cost).
 const STACK: usize = 64 << 20;
-
-/// Solves now running; the last one to return clears the interrupt flag.
-static RUNNING: Mutex<usize> = Mutex::new(0);
-
-/// Counts one running solve; clears the interrupt flag when the last one drops.
-struct Running;
-
-impl Running {
-    fn start() -> Running {
-        *RUNNING.lock().unwrap_or_else(|e| e.into_inner()) += 1;
-        Running
-    }
-}
-
-impl Drop for Running {
-    fn drop(&mut self) {
-        let mut running = RUNNING.lock().unwrap_or_else(|e| e.into_inner());
-        *running = running.saturating_sub(1);
-        if *running == 0 {
-            interrupt::clear();
-        }
-    }
-}
 
 /// The outcome of `solve`: a plan and what was proved about it.
 #[pyclass(module = "mapf_sat", name = "Result", frozen)]
@@ -173,83 +149,87 @@ pub fn solve(
     planner: bool,
     seed: u64,
 ) -> PyResult<SolveResult> {
-    if anytime && !planner {
-        return Err(PyValueError::new_err("anytime=True needs the planner (planner=True)"));
-    }
-    let algorithm = choice::<Algorithm>("algorithm", algorithm)?;
-    let eps = eps_of(algorithm, eps)?;
-    let model = choice::<mapf_sat::Model>("model", model)?;
-    let timeout = match timeout {
-        None => None,
-        Some(t) if t.is_finite() && t > 0.0 => Some(Duration::from_secs_f64(t)),
-        Some(t) => {
-            return Err(PyValueError::new_err(format!(
-                "timeout={t}: expected a positive number of seconds or None"
-            )))
+    guard(|| {
+        if anytime && !planner {
+            return Err(PyValueError::new_err("anytime=True needs the planner (planner=True)"));
         }
-    };
-    let spec = solver.unwrap_or_else(|| mapf_sat::solver::DEFAULT_SPEC.to_owned());
-    let config = Config {
-        algorithm,
-        eps,
-        model,
-        techniques: Techniques { planner, ..Techniques::default() },
-        solver: spec.clone(),
-        timeout,
-        max_delta,
-        command: vec!["mapf_sat.solve".to_owned()],
-        anytime,
-        seed,
-        ..Config::default()
-    };
-    let inner = Arc::clone(&instance.inner);
-    let request = config.clone();
-    let running = Running::start();
-    let (done, finished) = mpsc::channel();
-    let worker = std::thread::Builder::new()
-        .name("mapf_sat.solve".into())
-        .stack_size(STACK)
-        .spawn(move || {
-            let searched = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                let started = Instant::now();
-                let mut solver = match mapf_sat::from_spec(&spec) {
-                    Ok(s) => s,
-                    Err(e) => return Searched { result: Err(e.into()), solver: spec, seconds: 0.0 },
-                };
-                let result = search::run(&inner, &request, solver.as_mut(), |_| {});
-                Searched { result, solver: solver.name(), seconds: started.elapsed().as_secs_f64() }
-            }));
-            let _ = done.send(());
-            searched
-        })
-        .map_err(PyErr::from)?;
-    let mut interrupted = None;
-    let mut finished = finished;
-    loop {
-        // The receiver is not Sync: it goes into the GIL-free closure and comes back.
-        let (answer, receiver) = py.detach(move || (finished.recv_timeout(POLL), finished));
-        finished = receiver;
-        match answer {
-            Err(mpsc::RecvTimeoutError::Timeout) => {}
-            Ok(()) | Err(mpsc::RecvTimeoutError::Disconnected) => break,
-        }
-        if interrupted.is_none() {
-            if let Err(e) = py.check_signals() {
-                interrupt::raise(libc::SIGINT);
-                interrupted = Some(e);
+        let algorithm = choice::<Algorithm>("algorithm", algorithm)?;
+        let eps = eps_of(algorithm, eps)?;
+        let model = choice::<mapf_sat::Model>("model", model)?;
+        let timeout = match timeout {
+            None => None,
+            // At least a nanosecond, the clock's step: a smaller one would read as none.
+            Some(t) if (1e-9..=search::MAX_SECONDS).contains(&t) => Some(Duration::from_secs_f64(t)),
+            Some(t) => {
+                return Err(PyValueError::new_err(format!(
+                    "timeout={t:e}: expected a number of seconds from 1e-9 to {:e} (31 years), or None",
+                    search::MAX_SECONDS
+                )))
+            }
+        };
+        let spec = solver.unwrap_or_else(|| mapf_sat::solver::DEFAULT_SPEC.to_owned());
+        let config = Config {
+            algorithm,
+            eps,
+            model,
+            techniques: Techniques { planner, ..Techniques::default() },
+            solver: spec.clone(),
+            timeout,
+            max_delta,
+            command: vec!["mapf_sat.solve".to_owned()],
+            anytime,
+            seed,
+            spelling: Spelling::Keywords,
+            ..Config::default()
+        };
+        let inner = Arc::clone(&instance.inner);
+        let interrupt = config.interrupt.clone();
+        let request = config.clone();
+        let (done, finished) = mpsc::channel();
+        let worker = std::thread::Builder::new()
+            .name("mapf_sat.solve".into())
+            .stack_size(STACK)
+            .spawn(move || {
+                let searched = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    let started = Instant::now();
+                    let mut solver = match mapf_sat::from_spec(&spec) {
+                        Ok(s) => s,
+                        Err(e) => return Searched { result: Err(e.into()), solver: spec, seconds: 0.0 },
+                    };
+                    let result = search::run(&inner, &request, solver.as_mut(), |_| {});
+                    Searched { result, solver: solver.name(), seconds: started.elapsed().as_secs_f64() }
+                }));
+                let _ = done.send(());
+                searched
+            })
+            .map_err(PyErr::from)?;
+        let mut interrupted = None;
+        let mut finished = finished;
+        loop {
+            // The receiver is not Sync: it goes into the GIL-free closure and comes back.
+            let (answer, receiver) = py.detach(move || (finished.recv_timeout(POLL), finished));
+            finished = receiver;
+            match answer {
+                Err(mpsc::RecvTimeoutError::Timeout) => {}
+                Ok(()) | Err(mpsc::RecvTimeoutError::Disconnected) => break,
+            }
+            if interrupted.is_none() {
+                if let Err(e) = py.check_signals() {
+                    interrupt.raise(libc::SIGINT);
+                    interrupted = Some(e);
+                }
             }
         }
-    }
-    let joined = py.detach(|| worker.join());
-    drop(running);
-    if let Some(e) = interrupted {
-        return Err(e);
-    }
-    let searched = match joined {
-        Ok(Ok(searched)) => searched,
-        Ok(Err(payload)) | Err(payload) => return Err(panic_err(payload.as_ref())),
-    };
-    guard(|| result(instance, &config, searched))
+        let joined = py.detach(|| worker.join());
+        if let Some(e) = interrupted {
+            return Err(e);
+        }
+        let searched = match joined {
+            Ok(Ok(searched)) => searched,
+            Ok(Err(payload)) | Err(payload) => return Err(panic_err(payload.as_ref())),
+        };
+        guard(|| result(instance, &config, searched))
+    })
 }
 
 /// Returns the eps of `algorithm`: the given one (or 0.01) for bounded, none otherwise.
@@ -261,10 +241,16 @@ pub(crate) fn eps_of(algorithm: Algorithm, eps: Option<f64>) -> PyResult<Eps> {
                 algorithm.name()
             )))
         }
-        Some(x) => Some(
-            Eps::from_f64(x)
-                .ok_or_else(|| PyValueError::new_err(format!("eps={x}: expected a non-negative number")))?,
-        ),
+        Some(x) => Some(Eps::from_f64(x).ok_or_else(|| {
+            // Debug keeps 1e300 short where Display would write every digit.
+            let why = match format!("{x:?}").parse::<Eps>() {
+                Err(mapf_sat::algorithm::ParseEpsError::TooLarge(_)) => {
+                    format!("at most {}", u64::MAX)
+                }
+                _ => "a non-negative number".to_owned(),
+            };
+            PyValueError::new_err(format!("eps={x:?}: expected {why}"))
+        })?),
         None => None,
     };
     // An eps only with bounded, as checked above: the choice cannot fail.

@@ -146,3 +146,38 @@ def test_a_failing_solver_is_a_solvererror(inst, fixtures):
 def test_encode_of_an_unsolvable_instance():
     with pytest.raises(ValueError, match="no plan exists"):
         mapf_sat.encode(mapf_sat.Instance([".@."], [(0, 0)], [(0, 2)]))
+
+
+@pytest.mark.parametrize("timeout", [1e20, 2**70, float("inf"), 1e-12, -1.0])
+def test_an_out_of_range_timeout_is_a_valueerror_not_a_panic(inst, timeout):
+    with pytest.raises(ValueError, match="timeout=.*expected a number of seconds from 1e-9 to 1e9"):
+        mapf_sat.solve(inst, timeout=timeout)
+
+
+def test_a_huge_eps_is_said_in_a_few_digits(inst):
+    with pytest.raises(ValueError) as e:
+        mapf_sat.solve(inst, algorithm="bounded", eps=1e300)
+    assert "eps=1e300" in str(e.value) and len(str(e.value)) < 100, str(e.value)
+
+
+def test_write_to_a_missing_folder_names_the_path_and_its_errno(inst, tmp_path):
+    target = tmp_path / "no" / "such" / "plan.json"
+    with pytest.raises(FileNotFoundError) as e:
+        mapf_sat.solve(inst).write(target)
+    assert e.value.errno == errno.ENOENT
+    assert e.value.filename == str(target)
+    assert ".mapf-sat-" not in str(e.value)
+
+
+def test_write_to_a_directory_is_an_isadirectoryerror(inst, tmp_path):
+    with pytest.raises(IsADirectoryError) as e:
+        mapf_sat.solve(inst).write(tmp_path)
+    assert e.value.filename == str(tmp_path)
+
+
+def test_a_timeout_is_named_by_its_keyword(hard):
+    res = mapf_sat.solve(hard, timeout=0.5)
+    assert res.status == "limit"
+    assert res.reason == "time limit reached (timeout=0.5 s)", res.reason
+    res = mapf_sat.solve(hard, max_delta=0, planner=False)
+    assert "max_delta=" in res.reason and "--" not in res.reason, res.reason

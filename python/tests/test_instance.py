@@ -59,6 +59,32 @@ def test_string_numpy_and_list_grids_agree():
         mapf_sat.Instance(np.zeros(5, dtype=bool), [(0, 0)], [(0, 1)])
 
 
+
+def test_a_grid_too_large_is_refused_before_its_cells_are_read():
+    np = pytest.importorskip("numpy")
+    import time
+
+    # A 1 x 3e8 array as a broadcast view: 300 million cells, a few bytes of memory.
+    huge = np.broadcast_to(np.zeros(1, dtype=bool), (1, 300_000_000))
+    t0 = time.monotonic()
+    with pytest.raises(mapf_sat.InputError, match="at most 65536 per side"):
+        mapf_sat.Instance(huge, [(0, 0)], [(0, 1)])
+    assert time.monotonic() - t0 < 1.0
+    with pytest.raises(mapf_sat.InputError, match="more than 65536 cells"):
+        mapf_sat.Instance(["." * 70_000], [(0, 0)], [(0, 1)])
+    with pytest.raises(mapf_sat.InputError, match="more than 65536 cells"):
+        mapf_sat.Instance([[False] * 70_000], [(0, 0)], [(0, 1)])
+
+
+def test_a_non_contiguous_array_reads_as_its_values():
+    np = pytest.importorskip("numpy")
+    grid = np.zeros((4, 6), dtype=bool)
+    grid[1, 2] = True
+    view = grid.T.T[:, ::1]  # a view, as a slice or a transpose gives
+    assert mapf_sat.Instance(view, [(0, 0)], [(3, 5)]).grid == mapf_sat.Instance(grid, [(0, 0)], [(3, 5)]).grid
+    transposed = np.ascontiguousarray(grid.T).T  # Fortran order
+    assert mapf_sat.Instance(transposed, [(0, 0)], [(3, 5)]).grid == mapf_sat.Instance(grid, [(0, 0)], [(3, 5)]).grid
+
 def test_repr():
     inst = mapf_sat.Instance(GRID, [(0, 0)], [(1, 0)])
     assert repr(inst) == "Instance(height=2, width=5, num_agents=1)"

@@ -122,7 +122,7 @@ def test_a_limit_result_from_max_delta(fixtures):
     # Two of these 30 agents need a Delta of 1 (test_stats): max_delta=0 stops short.
     inst = load(fixtures, "random-32-32-10.map", "random-32-32-10-random-1.scen", 30)
     res = mapf_sat.solve(inst, max_delta=0, planner=False)
-    assert res.status == "limit" and "max-delta" in res.reason
+    assert res.status == "limit" and "max_delta=0" in res.reason
     assert not res.paths
     # With the planner its plan may even reach the bound first (then it is solved);
     # a limit's plan, if any, is valid.

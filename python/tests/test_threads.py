@@ -140,3 +140,36 @@ def test_a_handler_that_does_not_raise_lets_the_solve_go_on():
     finally:
         proc.kill()
         proc.wait()
+
+
+class Alarm(Exception):
+    pass
+
+
+def test_an_exception_in_one_thread_stops_its_solve_alone(hard):
+    # A solve in another thread, and one in the main thread that a SIGALRM handler's
+    # exception stops: only the main thread's stops.
+    other = {}
+
+    def run():
+        other["res"] = mapf_sat.solve(hard, timeout=2.0)
+
+    t = threading.Thread(target=run)
+    t.start()
+
+    def ring(signum, frame):
+        raise Alarm()
+
+    old = signal.signal(signal.SIGALRM, ring)
+    try:
+        signal.setitimer(signal.ITIMER_REAL, 0.5)
+        with pytest.raises(Alarm):
+            mapf_sat.solve(hard, timeout=10.0)
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+    t.join()
+    res = other["res"]
+    assert res.status == "limit", res
+    assert res.reason == "time limit reached (timeout=2 s)", res.reason
+    assert_limit_with_plan(hard, res)

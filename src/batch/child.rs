@@ -15,6 +15,7 @@ use super::plans::Plans;
 use super::row::{Outcome, Status};
 use super::task::Task;
 use crate::exit;
+use crate::interrupt::Interrupt;
 use crate::plan::Iteration;
 use crate::solver::process::{self, Input, Job};
 use crate::solver::{Cancel, Exit, SolverError};
@@ -89,7 +90,9 @@ pub fn check_drive(env: &Env, ladders: &[super::task::Ladder]) -> Result<()> {
             stdin: None,
             timeout: Some(Duration::from_secs(20)),
             cancel: &cancel,
+            interrupt: &Interrupt::default(),
             memory: None,
+            env: Vec::new(),
         });
         if let Some(signal) = crate::interrupt::pending() {
             return Err(BatchError::Interrupted(signal));
@@ -112,7 +115,50 @@ pub fn check_drive(env: &Env, ladders: &[super::task::Ladder]) -> Result<()> {
             }
         }
     }
-    Ok(())
+    check_memory(env, &drive, &cancel)
+}
+
+/// Checks that `drive` starts at all under the memory cap (every row would die at it).
+///
+/// # Errors
+/// [`BatchError::Usage`] naming the cap, and [`BatchError::Interrupted`].
+fn check_memory(env: &Env, drive: &str, cancel: &Cancel) -> Result<()> {
+    let Some(memory) = env.memory else { return Ok(()) };
+    let finished = process::run(&Job {
+        solver: drive,
+        program: drive,
+        args: vec!["--help".into()],
+        stdin: None,
+        timeout: Some(Duration::from_secs(20)),
+        cancel,
+        interrupt: &Interrupt::default(),
+        memory: Some(memory),
+        env: Vec::new(),
+    });
+    if let Some(signal) = crate::interrupt::pending() {
+        return Err(BatchError::Interrupted(signal));
+    }
+    let why = match finished {
+        Ok(f) if f.exit == Some(Exit::Code(0)) => return Ok(()),
+        Ok(f) => match f.exit {
+            Some(exit) => format!("{exit}: {}", last_line(&f.stderr_tail)),
+            None => "it did not finish".to_owned(),
+        },
+        Err(e) => e.to_string(),
+    };
+    Err(BatchError::Usage(format!(
+        "--memory {} MiB is too small: {drive} cannot start under it ({why})",
+        memory >> 20
+    )))
+}
+
+/// Returns the line of a stderr tail that says the process ran out of memory, if one
+/// does: the allocator's own (`memory allocation of N bytes failed`, also when two
+/// threads' messages interleave), a solver's or the system's.
+fn out_of_memory(tail: &str) -> Option<&str> {
+    const SAID: [&str; 5] =
+        ["memory allocation", "allocation of", "Cannot allocate memory", "out of memory", "bad_alloc"];
+    tail.lines().find(|l| SAID.iter().any(|w| l.contains(w)))
 }
 
 /// Returns the outcome of `task` run under `env`.
@@ -132,6 +178,12 @@ pub fn run(env: &Env, task: &Task) -> Result<Outcome> {
         args.extend(["--memory".to_owned(), ((m / 10 * 9) >> 20).max(1).to_string()]);
     }
     let drive = env.drive.display().to_string();
+    // The row's temp files (its solvers' formulas) go to a folder of its own, removed
+    // with whatever a child killed at its memory cap could not remove itself.
+    let scratch = tempfile::Builder::new()
+        .prefix("mapf-batch-")
+        .tempdir()
+        .map_err(|e| BatchError::io(std::env::temp_dir().display().to_string(), e))?;
     let t0 = Instant::now();
     let finished = process::run(&Job {
         solver: &drive,
@@ -140,8 +192,11 @@ pub fn run(env: &Env, task: &Task) -> Result<Outcome> {
         stdin: None,
         timeout: env.timeout.map(|t| t + KILL_GRACE),
         cancel: &env.cancel,
+        interrupt: &Interrupt::default(),
         memory: env.memory,
+        env: vec![("TMPDIR", scratch.path().as_os_str().to_owned())],
     });
+    drop(scratch);
     let wall = t0.elapsed().as_secs_f64();
     if let Some(signal) = crate::interrupt::pending() {
         return Err(BatchError::Interrupted(signal));
@@ -163,11 +218,7 @@ pub fn run(env: &Env, task: &Task) -> Result<Outcome> {
         .to_owned();
     let report: Option<std::result::Result<Report, String>> = (!finished.stdout.trim().is_empty())
         .then(|| serde_json::from_str::<Report>(&finished.stdout).map_err(|e| e.to_string()));
-    let memory_out = env.memory.and_then(|_| {
-        finished.stderr_tail.lines().find(|l| {
-            ["memory allocation of", "Cannot allocate memory", "out of memory"].iter().any(|w| l.contains(w))
-        })
-    });
+    let memory_out = env.memory.and_then(|_| out_of_memory(&finished.stderr_tail));
     let mut out = match (finished.exit, &report) {
         (None, _) => {
             let mut o = failed(
@@ -269,7 +320,9 @@ fn check_plan(env: &Env, task: &Task, json: &str, out: &mut Outcome) -> Result<(
         stdin: Some(Input::Bytes(json.as_bytes())),
         timeout: None,
         cancel: &env.cancel,
+        interrupt: &Interrupt::default(),
         memory: None,
+        env: Vec::new(),
     });
     if let Some(signal) = crate::interrupt::pending() {
         return Err(BatchError::Interrupted(signal));

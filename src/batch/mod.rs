@@ -213,8 +213,9 @@ pub fn run(
         g.2.get_or_insert(e);
     };
     std::thread::scope(|s| {
-        for _ in 0..options.jobs.max(1) {
-            s.spawn(|| {
+        for k in 0..options.jobs.max(1) {
+            // Fewer workers than asked when the system has no more threads to give.
+            let spawned = std::thread::Builder::new().spawn_scoped(s, || {
                 while let Some(&(ladder, rungs)) = units.get(next.fetch_add(1, Ordering::SeqCst)) {
                     for (j, task) in rungs.iter().enumerate() {
                         if stop.load(Ordering::SeqCst) {
@@ -253,6 +254,13 @@ pub fn run(
                     }
                 }
             });
+            if let Err(e) = spawned {
+                // Not one worker: the batch cannot run.
+                if k == 0 {
+                    fail(BatchError::io("a worker thread", e));
+                }
+                break;
+            }
         }
     });
     let (_, summary, error) = shared.into_inner().unwrap_or_else(std::sync::PoisonError::into_inner);

@@ -133,7 +133,9 @@ impl Checker {
             stdin: None,
             timeout: limits.timeout,
             cancel: &limits.cancel,
+            interrupt: &limits.interrupt,
             memory: None,
+            env: Vec::new(),
         })
         .map_err(|source| CheckError::Run { checker: self.label.clone(), source })?;
         let Some(exit) = finished.exit else {

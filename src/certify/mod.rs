@@ -180,7 +180,7 @@ impl State {
         if let Err(e) = written {
             return record(false, label, format!("not checked: writing {}: {e}", formula.display()));
         }
-        let limits = Limits { timeout: options.timeout, cancel: limits.cancel.clone() };
+        let limits = Limits { timeout: options.timeout, ..limits.clone() };
         let verdict = options.checker.check(&formula, proof, &limits);
         let _ = std::fs::remove_file(&formula);
         match verdict {

@@ -166,9 +166,9 @@ struct Writer {
 }
 
 impl Writer {
-    fn start() -> Writer {
+    fn start() -> io::Result<Writer> {
         let (jobs, queue) = mpsc::channel::<Job>();
-        let done = thread::spawn(move || {
+        let done = thread::Builder::new().name("export".into()).spawn(move || {
             let mut entries = Vec::new();
             for mut job in queue {
                 match write_xz(&job.path, &job.cnf, &job.comments, job.level) {
@@ -182,8 +182,8 @@ impl Writer {
                 }
             }
             (entries, None)
-        });
-        Writer { jobs, done }
+        })?;
+        Ok(Writer { jobs, done })
     }
 
     /// Waits for every queued formula; returns the entries written and the first error.
@@ -283,15 +283,15 @@ impl<I: Inner> Exporter<I> {
                 .map_err(|e| ExportError::io(options.dir.display().to_string(), e))?;
         }
         let solver = inner.solver().name();
-        let state = options.map(|options| {
-            let pending = Pending {
-                last_unsat: None,
-                first_sat: None,
-                writer: Some(Writer::start()),
-                skipped: Vec::new(),
-            };
-            Arc::new(State { options, family, solver, pending: Mutex::new(pending) })
-        });
+        let state = match options {
+            None => None,
+            Some(options) => {
+                let writer = Writer::start().map_err(|e| ExportError::io("the export writer thread", e))?;
+                let pending =
+                    Pending { last_unsat: None, first_sat: None, writer: Some(writer), skipped: Vec::new() };
+                Some(Arc::new(State { options, family, solver, pending: Mutex::new(pending) }))
+            }
+        };
         Ok(Exporter { inner, state })
     }
 

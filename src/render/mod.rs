@@ -13,7 +13,7 @@
 //! ([`crate::validate::collisions::conflicts`]) are marked in red on their cell (a swap:
 //! across its edge), with their time, and named in their `<title>`; [`View::At`] and
 //! [`View::Animate`] show each at its time only. A caption names the instance and gives
-//! the sum of costs, the makespan and the lower bound. [`png`] (feature `png`) rasterises
+//! the sum of costs, the makespan and the lower bound. `png` (feature `png`) rasterises
 //! an SVG; for an animation that is its first frame (resvg does not play SMIL).
 //!
 //! Sizes: one unit is one cell; the SVG is about 800 pixels across (2 to 60 per cell).

@@ -26,6 +26,7 @@ pub mod planner;
 mod race;
 mod reserve;
 pub mod sat;
+mod share;
 
 pub use sat::engine::{Stats, Techniques};
 
@@ -90,6 +91,62 @@ pub struct Config {
     /// The planner's seed: its k-th thread draws its random choices from the stream of
     /// `seed + k` ([`crate::rng`]; `--seed`).
     pub seed: u64,
+    /// The run's stop flag: a signal to the process, or this run's own
+    /// ([`crate::interrupt::Interrupt::raise`]) stops it as SIGINT would.
+    pub interrupt: crate::interrupt::Interrupt,
+    /// How a limit's reason names the setting that set it: the command line's flags
+    /// (`--timeout 3 s`) or a host's keywords (`timeout=3 s`).
+    pub spelling: Spelling,
+}
+
+/// How a limit's reason names its setting (see [`Config::spelling`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Spelling {
+    /// `--timeout`, `--max-delta`: the command line's.
+    #[default]
+    Flags,
+    /// `timeout=`, `max_delta=`: Python's keywords.
+    Keywords,
+}
+
+impl Spelling {
+    /// Returns the name of the setting `flag` (a flag without its `--`) with its value.
+    #[must_use]
+    pub fn setting(self, flag: &str, value: impl std::fmt::Display) -> String {
+        match self {
+            Spelling::Flags => format!("--{flag} {value}"),
+            Spelling::Keywords => format!("{}={value}", flag.replace('-', "_")),
+        }
+    }
+}
+
+/// The longest limit a run takes, in seconds (about 31 years): beyond it a deadline could
+/// overflow the clock.
+pub const MAX_SECONDS: f64 = 1e9;
+
+/// A number of seconds that is no time limit.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum SecondsError {
+    /// Negative, or not a number.
+    #[error("{0} is not a non-negative number of seconds")]
+    Negative(f64),
+    /// Above [`MAX_SECONDS`] (infinity included).
+    #[error("{0} is more than {MAX_SECONDS:e} seconds (31 years)")]
+    TooLarge(f64),
+}
+
+/// Returns the time limit of `secs` seconds, `None` for 0 (no limit), as every front door
+/// reads one.
+///
+/// # Errors
+/// [`SecondsError`] for a negative, non-numeric or too large number.
+pub fn time_limit(secs: f64) -> Result<Option<Duration>, SecondsError> {
+    match secs {
+        0.0 => Ok(None),
+        s if s > MAX_SECONDS => Err(SecondsError::TooLarge(s)),
+        s if s > 0.0 => Ok(Some(Duration::from_secs_f64(s))),
+        s => Err(SecondsError::Negative(s)),
+    }
 }
 
 impl Default for Config {
@@ -115,6 +172,8 @@ impl Default for Config {
             refute: false,
             anytime: false,
             seed: 0,
+            interrupt: crate::interrupt::Interrupt::default(),
+            spelling: Spelling::Flags,
         }
     }
 }

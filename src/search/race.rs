@@ -1,8 +1,12 @@
 //! One run with an incumbent: the SAT side (the default engine or the classic loop) on
-//! the calling thread, and beside it, on `jobs - 1` threads of their own (at least one),
-//! the constructive planner ([`lacam`]) for a first plan and the neighbourhood
-//! search ([`planner::lns::improve`]) that makes it cheaper. They share an
-//! [`Incumbent`]: the best plan, the best lower bound, and the rule that stops the run.
+//! the calling thread, and beside it, on threads of their own, the constructive planner
+//! ([`lacam`]) for a first plan and the neighbourhood search ([`planner::lns::improve`])
+//! that makes it cheaper. They share an [`Incumbent`]: the best plan, the best lower
+//! bound, and the rule that stops the run.
+//!
+//! The run keeps at most its cores busy ([`planners`]): the SAT side one, the planner the
+//! rest; with none left, one planner thread shares the SAT side's core within a share
+//! that follows what the run needs from it ([`planner_share`], module `share`).
 //!
 //! What each algorithm's SAT side solves and when the run stops (docs/engine.md,
 //! "The incumbent"):
@@ -22,9 +26,10 @@
 //! with the best plan and the best bound ([`Partial`]); an exhausted configuration
 //! space proves the instance unsolvable.
 
-use super::incumbent::{Incumbent, Target};
+use super::incumbent::{Best, Incumbent, Target};
 use super::planner::{self, lacam};
 use super::sat::{self, engine_of};
+use super::share::Share;
 use super::{costs, Config, Engine, Event, Guarantee, Outcome, Partial, Proof};
 use crate::algorithm::Algorithm;
 use crate::distances::Distances;
@@ -79,15 +84,31 @@ pub(super) fn run(
     let halt = Cancel::default();
     let unsolvable = AtomicBool::new(false);
     let iterations = Mutex::new(Vec::<Iteration>::new());
-    let helpers = if config.techniques.planner { config.jobs.max(2) - 1 } else { 0 };
+    let available = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
+    let (helpers, shared) = planners(config, classic, available);
+    // A planner that shares the SAT side's core keeps to a share of it (module `share`),
+    // asked anew as the run goes: what the run needs from the planner now.
+    let sat_done = AtomicBool::new(false);
+    let target = target(config);
+    let rule = || {
+        if sat_done.load(Ordering::Relaxed) {
+            1.0
+        } else {
+            planner_share(target, config.anytime, incumbent.cost().is_some())
+        }
+    };
+    let rule: Option<&(dyn Fn() -> f64 + Sync)> = if shared { Some(&rule) } else { None };
     // The neighbourhood search needs a sum-of-costs objective; `--engine classic` is
     // the measured baseline and gets it only when asked (`--anytime`).
     let improve = !makespan && (config.anytime || config.engine != Engine::Classic);
     std::thread::scope(|scope| {
+        // A helper that cannot get a thread (a memory cap) is done without: the SAT side
+        // runs alone.
         let handles: Vec<_> = (0..helpers)
-            .map(|k| {
+            .filter_map(|k| {
                 let (incumbent, halt, unsolvable) = (&incumbent, &halt, &unsolvable);
-                scope.spawn(move || {
+                let builder = std::thread::Builder::new().name(format!("planner-{k}"));
+                let spawned = builder.spawn_scoped(scope, move || {
                     helper(
                         instance,
                         dist,
@@ -98,8 +119,10 @@ pub(super) fn run(
                         started,
                         config.seed.wrapping_add(k as u64),
                         improve && k == 0,
+                        rule,
                     )
-                })
+                });
+                spawned.ok()
             })
             .collect();
         let mut forward = |event: Event<'_>| {
@@ -117,14 +140,17 @@ pub(super) fn run(
             emit(event);
         };
         let searched = sat::run(instance, &sat_config, dist, solver, &incumbent, &mut forward);
+        sat_done.store(true, Ordering::Relaxed);
         // A limit of the SAT side's own (--max-delta, a solver's) leaves the time limit:
         // the helpers' first plan, or their proof that none exists, is still to come.
+        // Under `--anytime` they go on improving it until `--timeout` (or a proof).
         if matches!(searched, Err(Error::Stopped(_))) && !incumbent.met() {
             let out_of_time = || config.timeout.is_some_and(|t| started.elapsed() >= t);
-            while incumbent.cost().is_none()
+            let improving = config.anytime && config.timeout.is_some();
+            while (incumbent.cost().is_none() || (improving && !incumbent.proved()))
                 && !handles.iter().all(|h| h.is_finished())
                 && !out_of_time()
-                && crate::interrupt::pending().is_none()
+                && config.interrupt.pending().is_none()
             {
                 std::thread::sleep(std::time::Duration::from_millis(2));
             }
@@ -176,8 +202,44 @@ fn target(config: &Config) -> Target {
     }
 }
 
+/// Returns how many planner threads run beside the SAT side, and whether the one there
+/// is shares a core with it: the run keeps at most its cores busy, the fewer of `--jobs`
+/// and the `available` processors it may run on (its CPU affinity and cgroup quota, as
+/// `available_parallelism` reads them); the SAT side keeps one busy (the classic loop:
+/// one per Delta it solves at once).
+fn planners(config: &Config, classic: bool, available: usize) -> (usize, bool) {
+    if !config.techniques.planner {
+        return (0, false);
+    }
+    let cores = config.jobs.clamp(1, available.max(1));
+    let sat = if classic { config.jobs.max(1) } else { 1 };
+    match cores.saturating_sub(sat) {
+        0 => (1, true),
+        free => (free, false),
+    }
+}
+
+/// Returns the share of the core a planner thread that shares it with the SAT side may
+/// use, by what the run needs from it (docs/engine.md, "What runs in parallel"): a first
+/// plan is the answer of unbounded and most of bounded's, and the best plan of a limit
+/// result; after it, a cheaper plan ends a bounded run sooner, while an optimal run is
+/// decided by the proof.
+fn planner_share(target: Target, anytime: bool, planned: bool) -> f64 {
+    match (target, planned) {
+        _ if anytime => 0.5,
+        (Target::First, false) => 0.9,
+        (Target::First, true) | (Target::Factor(_), false) => 0.5,
+        (Target::Factor(_), true) => 0.2,
+        (Target::Proof, false) => 0.1,
+        (Target::Proof, true) => 0.02,
+        (Target::Never, false) => 0.05,
+        (Target::Never, true) => 0.01,
+    }
+}
+
 /// One helper thread: the constructive planner, then (`improve`) the neighbourhood
-/// search, until `halt`, the time limit, a signal or a proven optimum.
+/// search, until `halt`, the time limit, a signal or a proven optimum; under `rule`,
+/// within its share of a core it shares with the SAT side.
 #[allow(clippy::too_many_arguments)]
 fn helper(
     instance: &Instance,
@@ -189,9 +251,17 @@ fn helper(
     started: Instant,
     seed: u64,
     improve: bool,
+    rule: Option<&(dyn Fn() -> f64 + Sync)>,
 ) -> Result<()> {
     let out_of_time = || config.timeout.is_some_and(|t| started.elapsed() >= t);
-    let stop = || halt.is_raised() || out_of_time() || crate::interrupt::pending().is_some();
+    let stopped = || halt.is_raised() || out_of_time() || config.interrupt.pending().is_some();
+    let share = rule.map(|rule| Share::new(started, rule));
+    let stop = || {
+        if let Some(share) = &share {
+            share.pace(&stopped);
+        }
+        stopped()
+    };
     match lacam::solve(instance, dist, config.model, seed, &stop) {
         lacam::Found::Plan(paths) => {
             incumbent.offer(&paths);
@@ -271,8 +341,18 @@ fn finish(
                 e => return Err(e),
             };
             partial.lower_bound = partial.lower_bound.max(incumbent.lower());
-            partial.best = best.map(|b| (b.paths, b.sum_of_costs, b.makespan));
-            Err(Error::Stopped(Box::new(partial)))
+            // `--anytime` improved past what bounded or unbounded promise: a plan that
+            // keeps the promise at the limit is that algorithm's answer.
+            match best {
+                Some(b) if partial.signal.is_none() && kept(config, &b, partial.lower_bound) => {
+                    let lower = partial.lower_bound;
+                    Ok(answer(config, dist, b, lower, Some(partial), Vec::new()))
+                }
+                best => {
+                    partial.best = best.map(|b| (b.paths, b.sum_of_costs, b.makespan));
+                    Err(Error::Stopped(Box::new(partial)))
+                }
+            }
         }
         // The incumbent met the rule and stopped the SAT side: it is the answer.
         Err(e) => {
@@ -284,29 +364,94 @@ fn finish(
                 Error::Stopped(partial) => Some(*partial),
                 _ => None,
             };
-            let lower_bound = incumbent.lower();
-            let guarantee = if config.algorithm == Algorithm::Makespan {
-                Guarantee::MakespanOptimal
-            } else if b.sum_of_costs <= lower_bound {
-                Guarantee::Optimal
-            } else {
-                match config.algorithm {
-                    Algorithm::Bounded if !config.anytime => Guarantee::Factor(config.eps),
-                    _ => Guarantee::Valid,
-                }
-            };
-            Ok(Outcome {
-                sum_of_costs: b.sum_of_costs,
-                makespan: b.makespan,
-                paths: b.paths,
-                lower_bound,
-                guarantee,
-                xi0: dist.xi0(),
-                mu0: dist.mu0(),
-                iterations: partial.as_ref().map_or(iterations, |p| p.iterations.clone()),
-                engine: partial.as_ref().and_then(|p| p.engine),
-                proof: partial.map_or(Proof::Missing("the incumbent's bound".into()), |p| p.proof),
-            })
+            Ok(answer(config, dist, b, incumbent.lower(), partial, iterations))
         }
+    }
+}
+
+/// Returns whether `best` keeps `config`'s promise against `lower`: an `--anytime` run of
+/// bounded within (1 + eps) of it, of unbounded any plan (the others promise a proof).
+fn kept(config: &Config, best: &Best, lower: u64) -> bool {
+    config.anytime
+        && match config.algorithm {
+            Algorithm::Bounded => best.sum_of_costs <= config.eps.max_cost(lower),
+            Algorithm::Unbounded => true,
+            Algorithm::Optimal | Algorithm::Makespan => false,
+        }
+}
+
+/// Returns the run's answer when the incumbent `b` is it, with the bound `lower_bound`
+/// and what the SAT side had when it stopped (`partial`; else `iterations`).
+fn answer(
+    config: &Config,
+    dist: &Distances,
+    b: Best,
+    lower_bound: u64,
+    partial: Option<Partial>,
+    iterations: Vec<Iteration>,
+) -> Outcome {
+    let guarantee = if config.algorithm == Algorithm::Makespan {
+        Guarantee::MakespanOptimal
+    } else if b.sum_of_costs <= lower_bound {
+        Guarantee::Optimal
+    } else {
+        match config.algorithm {
+            Algorithm::Bounded => Guarantee::Factor(config.eps),
+            _ => Guarantee::Valid,
+        }
+    };
+    Outcome {
+        sum_of_costs: b.sum_of_costs,
+        makespan: b.makespan,
+        paths: b.paths,
+        lower_bound,
+        guarantee,
+        xi0: dist.xi0(),
+        mu0: dist.mu0(),
+        iterations: partial.as_ref().map_or(iterations, |p| p.iterations.clone()),
+        engine: partial.as_ref().and_then(|p| p.engine),
+        proof: partial.map_or(Proof::Missing("the incumbent's bound".into()), |p| p.proof),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::search::Techniques;
+
+    #[test]
+    fn the_run_keeps_at_most_its_cores_busy() {
+        let jobs = |jobs| Config { jobs, ..Config::default() };
+        // One core (or --jobs 1): one planner thread, sharing it.
+        assert_eq!(planners(&jobs(2), false, 1), (1, true));
+        assert_eq!(planners(&jobs(1), false, 8), (1, true));
+        // Two: a planner thread on a core of its own; N: N - 1 of them.
+        assert_eq!(planners(&jobs(2), false, 2), (1, false));
+        assert_eq!(planners(&jobs(4), false, 8), (3, false));
+        assert_eq!(planners(&jobs(4), false, 2), (1, false));
+        // The classic loop keeps one core busy per Delta it solves at once.
+        assert_eq!(planners(&jobs(2), true, 2), (1, true));
+        assert_eq!(planners(&jobs(2), true, 4), (1, true));
+        assert_eq!(planners(&jobs(3), true, 8), (1, true));
+        // No planner, no thread.
+        let alone = Config { techniques: Techniques { planner: false, ..Techniques::default() }, ..jobs(1) };
+        assert_eq!(planners(&alone, false, 1), (0, false));
+    }
+
+    #[test]
+    fn a_shared_planner_gets_what_the_run_needs_from_it() {
+        let eps = crate::algorithm::Eps::default();
+        // A proof needs the core: the planner gets little, and less once it has a plan.
+        assert!(planner_share(Target::Proof, false, false) <= 0.1);
+        assert!(planner_share(Target::Proof, false, true) <= 0.02);
+        // Unbounded's answer is the first plan; bounded's mostly.
+        assert!(planner_share(Target::First, false, false) >= 0.9);
+        assert!(planner_share(Target::Factor(eps), false, false) >= 0.5);
+        assert!(
+            planner_share(Target::Factor(eps), false, true)
+                < planner_share(Target::Factor(eps), false, false)
+        );
+        // --anytime asks for improvement and a proof alike.
+        assert_eq!(planner_share(Target::Proof, true, true), 0.5);
     }
 }

@@ -60,25 +60,28 @@ pub struct Limits {
     pub timeout: Option<Duration>,
     /// Raised from another thread to abandon the call ([`SolverError::Cancelled`]).
     pub cancel: Cancel,
+    /// The run's stop flag (a signal, or its own: [`crate::interrupt::Interrupt`]):
+    /// ends the call as [`SolverError::Interrupted`].
+    pub interrupt: crate::interrupt::Interrupt,
 }
 
 impl Limits {
     /// Returns limits of `timeout` that nothing cancels.
     #[must_use]
     pub fn timeout(timeout: Option<Duration>) -> Limits {
-        Limits { timeout, cancel: Cancel::default() }
+        Limits { timeout, ..Limits::default() }
     }
 
     /// Returns whether a call should stop now: SIGINT/SIGTERM arrived or the call was
     /// cancelled (the deadline is the caller's to watch).
     pub(crate) fn interrupted(&self) -> bool {
-        crate::interrupt::pending().is_some() || self.cancel.is_raised()
+        self.interrupt.pending().is_some() || self.cancel.is_raised()
     }
 
     /// Returns why a call that `solver` stopped before its answer ended: a signal, a
     /// cancel, the time limit, or (no limit at all) the solver's own giving up.
     pub(crate) fn stopped(&self, solver: String) -> SolverError {
-        if let Some(signal) = crate::interrupt::pending() {
+        if let Some(signal) = self.interrupt.pending() {
             SolverError::Interrupted { solver, signal }
         } else if self.cancel.is_raised() {
             SolverError::Cancelled { solver }

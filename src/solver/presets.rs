@@ -378,7 +378,9 @@ impl External {
             stdin: (!self.via_file).then_some(process::Input::Formula(cnf, comments)),
             timeout: limits.timeout,
             cancel: &limits.cancel,
+            interrupt: &limits.interrupt,
             memory: None,
+            env: Vec::new(),
         })?;
         let result_text = match &result {
             Some(file) => Some(

@@ -23,7 +23,7 @@
 
 use super::{Cancel, Exit, SolverError};
 use crate::cnf::Cnf;
-use crate::interrupt;
+use crate::interrupt::Interrupt;
 use std::ffi::OsString;
 use std::io::{self, Read};
 use std::os::unix::process::CommandExt;
@@ -57,8 +57,12 @@ pub(crate) struct Job<'a> {
     pub timeout: Option<Duration>,
     /// Kills the run when raised, like a signal does.
     pub cancel: &'a Cancel,
+    /// The run's stop flag: a signal, or the run's own, kills it too.
+    pub interrupt: &'a Interrupt,
     /// The child's address-space limit in bytes (`RLIMIT_AS`); `None`: none.
     pub memory: Option<u64>,
+    /// Environment variables the child gets beside the inherited ones.
+    pub env: Vec<(&'static str, OsString)>,
 }
 
 /// What a child reads on its stdin.
@@ -115,6 +119,7 @@ impl Group {
         reaper: &mpsc::Receiver<io::Result<Reaped>>,
         timeout: Option<Duration>,
         cancel: &Cancel,
+        interrupt: &Interrupt,
     ) -> io::Result<(Option<Exit>, u64)> {
         let gone = || io::Error::other("the reaper thread stopped");
         let deadline = timeout.and_then(|t| Instant::now().checked_add(t));
@@ -128,7 +133,7 @@ impl Group {
                 Err(mpsc::RecvTimeoutError::Disconnected) => return Err(gone()),
                 Err(mpsc::RecvTimeoutError::Timeout) => {}
             }
-            if interrupt::pending().is_some()
+            if interrupt.pending().is_some()
                 || cancel.is_raised()
                 || deadline.is_some_and(|at| Instant::now() >= at)
             {
@@ -197,9 +202,15 @@ pub(crate) fn run(job: &Job<'_>) -> Result<Finished, SolverError> {
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .process_group(0);
-    if job.memory.is_some() && std::env::var_os("MALLOC_ARENA_MAX").is_none() {
-        command.env("MALLOC_ARENA_MAX", "2");
+    if job.memory.is_some() {
+        if std::env::var_os("MALLOC_ARENA_MAX").is_none() {
+            command.env("MALLOC_ARENA_MAX", "2");
+        }
+        // A capped child that runs out of memory says so in one line; a backtrace after
+        // it would push that line out of the kept tail.
+        command.env("RUST_BACKTRACE", "0");
     }
+    command.envs(job.env.iter().map(|(k, v)| (k, v)));
     #[cfg(target_os = "linux")]
     {
         // SAFETY: getpid has no preconditions; the closure runs between fork and exec
@@ -243,33 +254,47 @@ pub(crate) fn run(job: &Job<'_>) -> Result<Finished, SolverError> {
     let group = Group { pgid, reaped: false };
 
     thread::scope(|s| {
+        // A thread that cannot be had (a memory cap) fails the run; `group` kills the
+        // child when it goes out of scope.
+        let spawn_error = io_error("starting a thread");
         let (report, reaper) = mpsc::channel();
-        s.spawn(move || {
-            let _ = report.send(reap(pgid));
-        });
+        thread::Builder::new()
+            .spawn_scoped(s, move || {
+                let _ = report.send(reap(pgid));
+            })
+            .map_err(spawn_error)?;
         let writer = match (job.stdin, stdin) {
-            (Some(Input::Formula(cnf, comments)), Some(mut pipe)) => {
-                Some(s.spawn(move || cnf.write_dimacs(comments, &mut pipe)))
-            }
-            (Some(Input::Bytes(bytes)), Some(mut pipe)) => {
-                Some(s.spawn(move || io::Write::write_all(&mut pipe, bytes)))
-            }
+            (Some(Input::Formula(cnf, comments)), Some(mut pipe)) => Some(
+                thread::Builder::new()
+                    .spawn_scoped(s, move || cnf.write_dimacs(comments, &mut pipe))
+                    .map_err(io_error("starting a thread"))?,
+            ),
+            (Some(Input::Bytes(bytes)), Some(mut pipe)) => Some(
+                thread::Builder::new()
+                    .spawn_scoped(s, move || io::Write::write_all(&mut pipe, bytes))
+                    .map_err(io_error("starting a thread"))?,
+            ),
             _ => None,
         };
-        let out = s.spawn(move || {
-            let mut bytes = Vec::new();
-            match stdout {
-                Some(mut pipe) => pipe.read_to_end(&mut bytes).map(|_| bytes),
-                None => Ok(bytes),
-            }
-        });
-        let err = s.spawn(move || stderr.map(tail).unwrap_or_default());
+        let out = thread::Builder::new()
+            .spawn_scoped(s, move || {
+                let mut bytes = Vec::new();
+                match stdout {
+                    Some(mut pipe) => pipe.read_to_end(&mut bytes).map(|_| bytes),
+                    None => Ok(bytes),
+                }
+            })
+            .map_err(io_error("starting a thread"))?;
+        let err = thread::Builder::new()
+            .spawn_scoped(s, move || stderr.map(tail).unwrap_or_default())
+            .map_err(io_error("starting a thread"))?;
 
         // `group` is dropped at the end of this closure, before the scope joins the
         // threads, so an early return still kills the child and unblocks the readers.
         let mut group = group;
-        let (exit, peak_kib) =
-            group.wait(&reaper, job.timeout, job.cancel).map_err(io_error("waiting for the process"))?;
+        let (exit, peak_kib) = group
+            .wait(&reaper, job.timeout, job.cancel, job.interrupt)
+            .map_err(io_error("waiting for the process"))?;
         let stdout = match out.join() {
             Ok(read) => read.map_err(io_error("reading the solver's stdout"))?,
             Err(_) => {

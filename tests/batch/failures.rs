@@ -204,3 +204,76 @@ fn a_drive_that_is_not_mapf_drive_proves_nothing() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("cannot run mapf-drive /nonexistent: no such program"), "{}", stderr(&o));
 }
+
+/// Rows that die at the memory cap leave no formula files in TMPDIR: each row's temp
+/// files go to a folder of its own, removed after the row.
+#[test]
+fn rows_killed_at_the_memory_cap_leave_no_temp_files() {
+    if !crate::util::require_solver("kissat") {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let tmp = dir.path().join("tmp");
+    std::fs::create_dir(&tmp).unwrap();
+    let list = dir.path().join("list.csv");
+    // The benchmarks' empty-16-16 where they are (beside the project), else the 8x8.
+    let m = crate::util::root().join("../shared/benchmarks/movingai");
+    let (map, scen) = (m.join("maps/empty-16-16.map"), m.join("scen/empty-16-16-random-1.scen"));
+    let (map, scen, ks) = if scen.exists() {
+        (map, scen, "10:50:10")
+    } else {
+        (fixture("empty-8-8.map"), fixture("empty-8-8-random-1.scen"), "8:32:8")
+    };
+    std::fs::write(
+        &list,
+        format!(
+            "map,scen,agents,algorithm,eps,solver\n{},{},{ks},unbounded,,kissat\n",
+            map.display(),
+            scen.display()
+        ),
+    )
+    .unwrap();
+    let out = dir.path().join("r.csv");
+    let o = bin("mapf-batch")
+        .arg(&list)
+        .args(["--timeout", "5", "--memory", "20", "--all-rungs", "-o"])
+        .arg(&out)
+        .env("TMPDIR", &tmp)
+        .stdin(Stdio::null())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let left: Vec<_> = std::fs::read_dir(&tmp).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert!(left.is_empty(), "left in TMPDIR: {left:?}");
+}
+
+/// An out-of-memory row is a memory limit whatever the child prints after the
+/// allocator's line (a backtrace under RUST_BACKTRACE=1), and a cap too small for
+/// mapf-drive to start is refused before anything runs.
+#[test]
+fn out_of_memory_is_a_memory_limit_and_a_cap_too_small_to_start_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let scen = fixture(SCEN);
+    let out = dir.path().join("r.csv");
+    let o = bin("mapf-batch")
+        .args(["--scen", scen.to_str().unwrap(), "--agents", "60", "--args", "--engine classic --no-planner"])
+        .args(["--timeout", "60", "--memory", "100", "-o"])
+        .arg(&out)
+        .env("RUST_BACKTRACE", "1")
+        .stdin(Stdio::null())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let rows = mapf_sat::batch::results::parse(&std::fs::read_to_string(&out).unwrap(), "r.csv").unwrap();
+    let row = &rows[0].outcome;
+    assert_eq!((row.status().word(), row.limit.as_str()), ("limit", "memory"), "{row:?}");
+    let o = bin("mapf-batch")
+        .args(["--scen", scen.to_str().unwrap(), "--agents", "5", "--memory", "1", "-o"])
+        .arg(dir.path().join("r1.csv"))
+        .stdin(Stdio::null())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--memory 1 MiB is too small"), "{}", stderr(&o));
+    assert!(!dir.path().join("r1.csv").exists());
+}

@@ -60,7 +60,10 @@ pub(crate) fn parse(text: &str, path: &str, instance: &Instance) -> Result<PlanF
             return Err(InputError::at(
                 path,
                 no,
-                InputErrorKind::Message(format!("`{}=` is given twice (first on line {first})", key.trim())),
+                InputErrorKind::Message(format!(
+                    "`{}=` is given twice (first on line {first})",
+                    key.trim().escape_debug()
+                )),
             ));
         }
         seen.push((key.trim().to_owned(), no));
@@ -188,8 +191,11 @@ fn check_map_file(path: &str, no: usize, value: &str, instance: &Instance) -> Re
             return Err(InputError::at(
                 path,
                 no,
+                // The value is the file's: escaped, so a control character cannot break
+                // or forge the message line.
                 InputErrorKind::Message(format!(
-                    "`map_file={value}`, but the instance's map is {}: the file is for another instance",
+                    "`map_file={}`, but the instance's map is {}: the file is for another instance",
+                    value.escape_debug(),
                     map.display()
                 )),
             ));

@@ -202,7 +202,7 @@ impl Search<'_> {
             // Raised on every way out, a panic included, before the scope joins.
             let mut running = Running(Vec::new());
             loop {
-                if let Some(signal) = crate::interrupt::pending() {
+                if let Some(signal) = self.config.interrupt.pending() {
                     return Err(Error::Interrupted(signal));
                 }
                 if self.stop.is_raised() {
@@ -222,17 +222,24 @@ impl Search<'_> {
                         break;
                     }
                     let (delta, cancel) = (next, Cancel::default());
-                    let report = Report { tx: tx.clone(), delta, done: false };
-                    let mut solver = idle.pop().unwrap_or_else(|| unreachable!("checked non-empty"));
+                    let tx = tx.clone();
+                    let Some(mut solver) = idle.pop() else { break };
                     running.0.push((delta, cancel.clone()));
-                    scope.spawn(move || {
-                        let mut report = report;
-                        let solved = self.attempt(delta, solver.as_mut(), &cancel, &mut |d, mu, v, c| {
+                    let work = cancel.clone();
+                    let spawned = std::thread::Builder::new().spawn_scoped(scope, move || {
+                        let mut report = Report { tx, delta, done: false };
+                        let solved = self.attempt(delta, solver.as_mut(), &work, &mut |d, mu, v, c| {
                             let _ = report.tx.send(Message::Encoded(d, mu, v, c));
                         });
                         report.done = true;
                         let _ = report.tx.send(Message::Done(delta, Box::new(solved), solver));
                     });
+                    if let Err(e) = spawned {
+                        // No thread to be had (a memory cap): this Delta is not tried.
+                        running.0.pop();
+                        failed.insert(delta, Error::Limit(format!("no thread for Delta = {delta}: {e}")));
+                        break;
+                    }
                     next += 1;
                 }
                 if running.0.is_empty() {
@@ -305,9 +312,10 @@ impl Search<'_> {
     /// Returns an error if Delta may not start: `--max-delta`, a signal, or no time left.
     fn may_start(&self, delta: u32) -> Result<()> {
         if self.config.max_delta.is_some_and(|m| delta > m) {
-            return Err(Error::Limit(format!("no plan up to --max-delta {}", delta - 1)));
+            let max = self.config.spelling.setting("max-delta", delta - 1);
+            return Err(Error::Limit(format!("no plan up to {max}")));
         }
-        if let Some(signal) = crate::interrupt::pending() {
+        if let Some(signal) = self.config.interrupt.pending() {
             return Err(Error::Interrupted(signal));
         }
         if self.stop.is_raised() {
@@ -357,7 +365,7 @@ impl Search<'_> {
         let encode_seconds = t0.elapsed().as_secs_f64();
         let remaining = config.timeout.map(|t| t.saturating_sub(self.started.elapsed()));
         if remaining.is_some_and(|r| r.is_zero()) {
-            let reason = super::timeout_reached(config.timeout.unwrap_or_default());
+            let reason = super::timeout_reached(config, config.timeout.unwrap_or_default());
             return Err(Error::Limit(format!("{reason} before Delta = {delta}")));
         }
         let timeout = match (remaining, config.solver_timeout) {
@@ -369,7 +377,8 @@ impl Search<'_> {
         }
         encoded(delta, mu, enc.cnf.num_vars(), enc.cnf.num_clauses());
         let t1 = Instant::now();
-        let answer = solver.solve(&enc.cnf, &comments, &Limits { timeout, cancel: cancel.clone() });
+        let limits = Limits { timeout, cancel: cancel.clone(), interrupt: config.interrupt.clone() };
+        let answer = solver.solve(&enc.cnf, &comments, &limits);
         let solve_seconds = t1.elapsed().as_secs_f64();
         let answer = answer.map_err(|e| match super::timed_out(config, self.started, &e) {
             Some(Error::Limit(reason)) => Error::Limit(format!("at Delta = {delta}: {reason}")),

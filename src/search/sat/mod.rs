@@ -93,12 +93,12 @@ pub(crate) fn timed_out(config: &Config, started: std::time::Instant, e: &Solver
     let t = config.timeout?;
     // The call's cap ends a moment before the run's clock says so.
     let reached = started.elapsed() + Duration::from_millis(50) >= t;
-    (e.is_limit() && reached).then(|| Error::Limit(timeout_reached(t)))
+    (e.is_limit() && reached).then(|| Error::Limit(timeout_reached(config, t)))
 }
 
-/// Returns the reason of a run stopped by `--timeout` `t`.
-pub(crate) fn timeout_reached(t: Duration) -> String {
-    format!("time limit reached (--timeout {} s)", t.as_secs_f64())
+/// Returns the reason of a run stopped by its time limit `t`, named as `config` spells it.
+pub(crate) fn timeout_reached(config: &Config, t: Duration) -> String {
+    format!("time limit reached ({} s)", config.spelling.setting("timeout", t.as_secs_f64()))
 }
 
 /// Returns a solver error as a limit (with the Delta it happened at, if one) or a failure.

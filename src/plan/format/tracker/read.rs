@@ -52,13 +52,14 @@ pub(crate) fn parse(text: &str, path: &str, instance: &Instance) -> Result<Conte
     let mut contents = Contents { path: path.to_owned(), plans: Vec::new(), notes: Vec::new() };
     let mut others: Vec<(usize, String)> = Vec::new();
     let mut record = csv::StringRecord::new();
+    let mut lines = Lines::new(text);
     loop {
         match reader.read_record(&mut record) {
             Ok(true) => {}
             Ok(false) => break,
             Err(e) => return Err(csv_error(path, text, &e)),
         }
-        let line = record.position().map_or(0, |p| line_at(text, p.byte()));
+        let line = record.position().map_or(0, |p| lines.at(p.byte()));
         let field = |i: usize| record.get(col[i]).unwrap_or("").trim();
         let invalid = |i: usize, message: String| InputError {
             path: path.to_owned(),
@@ -145,12 +146,37 @@ fn list(lines: &[usize]) -> String {
 /// After a CRLF the crate's position is the LF, and its own line count is one too low: the
 /// line is the one of the first byte from there that is not a line break.
 fn line_at(text: &str, byte: u64) -> usize {
-    let bytes = text.as_bytes();
-    let mut start = usize::try_from(byte).unwrap_or(usize::MAX).min(bytes.len());
-    while bytes.get(start).is_some_and(|b| matches!(b, b'\r' | b'\n')) {
-        start += 1;
+    Lines::new(text).at(byte)
+}
+
+/// Line numbers of byte positions that only grow, as the records come: each call counts
+/// the line breaks since the last one, so a file of n rows costs O(n) in all.
+struct Lines<'t> {
+    bytes: &'t [u8],
+    /// A byte position and the number of `\n` before it.
+    seen: (usize, usize),
+}
+
+impl<'t> Lines<'t> {
+    fn new(text: &'t str) -> Lines<'t> {
+        Lines { bytes: text.as_bytes(), seen: (0, 0) }
     }
-    1 + bytes.get(..start).map_or(0, |before| before.iter().filter(|&&b| b == b'\n').count())
+
+    /// Returns the line of the record at `byte` (as [`line_at`] says), counting on from
+    /// the last call's position when `byte` is past it.
+    fn at(&mut self, byte: u64) -> usize {
+        let mut start = usize::try_from(byte).unwrap_or(usize::MAX).min(self.bytes.len());
+        while self.bytes.get(start).is_some_and(|b| matches!(b, b'\r' | b'\n')) {
+            start += 1;
+        }
+        if start < self.seen.0 {
+            self.seen = (0, 0);
+        }
+        let (from, count) = self.seen;
+        let more = self.bytes[from..start].iter().filter(|&&b| b == b'\n').count();
+        self.seen = (start, count + more);
+        1 + count + more
+    }
 }
 
 fn csv_error(path: &str, text: &str, e: &csv::Error) -> InputError {

@@ -224,9 +224,12 @@ impl<'a> Context<'a> {
     /// Returns an error if Delta may not start: `--max-delta`, a signal.
     fn may_start(&self, delta: u32) -> Result<()> {
         if let Some(max) = self.config.max_delta.filter(|&m| delta > m) {
-            return Err(Error::Limit(format!("no plan up to --max-delta {max}")));
+            return Err(Error::Limit(format!(
+                "no plan up to {}",
+                self.config.spelling.setting("max-delta", max)
+            )));
         }
-        if let Some(signal) = crate::interrupt::pending() {
+        if let Some(signal) = self.config.interrupt.pending() {
             return Err(Error::Interrupted(signal));
         }
         if self.cancel.is_raised() {
@@ -240,13 +243,16 @@ impl<'a> Context<'a> {
     fn limits(&self) -> Result<Limits> {
         let remaining = self.config.timeout.map(|t| t.saturating_sub(self.started.elapsed()));
         if remaining.is_some_and(|r| r.is_zero()) {
-            return Err(Error::Limit(super::timeout_reached(self.config.timeout.unwrap_or_default())));
+            return Err(Error::Limit(super::timeout_reached(
+                self.config,
+                self.config.timeout.unwrap_or_default(),
+            )));
         }
         let timeout = match (remaining, self.config.solver_timeout) {
             (Some(a), Some(b)) => Some(a.min(b)),
             (a, b) => a.or(b),
         };
-        Ok(Limits { timeout, cancel: self.cancel.clone() })
+        Ok(Limits { timeout, cancel: self.cancel.clone(), interrupt: self.config.interrupt.clone() })
     }
 
     fn failure(&self, e: SolverError) -> Error {
