@@ -396,6 +396,7 @@ fn main() -> ExitCode {
                 memory: None,
                 plans: None,
                 cancel: Default::default(),
+                cpus: None,
             },
             root: root.clone(),
             scratch: scratch.path().to_owned(),

@@ -120,6 +120,9 @@ pub struct Config {
     /// A peer solver instead of `mapf-drive`: one of [`PEERS`] (the other fields but the
     /// algorithm, eps and `anytime` are then unused).
     pub peer: Option<&'static str>,
+    /// The cores the row may use: 1 pins it (`mapf-drive` or the peer) to core 0, as
+    /// `taskset -c 0` does; 0 leaves it every core the suite has.
+    pub cores: u8,
 }
 
 /// Returns the `--cardinality` the suite passes by default with `engine`: none with the
@@ -147,7 +150,13 @@ impl Config {
             technique: None,
             anytime: false,
             peer: None,
+            cores: 0,
         }
+    }
+
+    /// Returns this configuration pinned to one core.
+    pub fn one_core(self) -> Config {
+        Config { cores: 1, ..self }
     }
 
     /// Returns the row of a peer solver (`algo`: what it computes; `anytime`: LaCAM3's
@@ -190,6 +199,9 @@ impl Config {
         }
         if self.jobs != DEFAULT_JOBS {
             m.push(format!("jobs-{}", self.jobs));
+        }
+        if self.cores == 1 {
+            m.push("one-core".to_owned());
         }
         m.join(" ")
     }
@@ -234,7 +246,8 @@ impl fmt::Display for Config {
             if let Algo::Bounded(_) = self.algo {
                 write!(f, " {}", self.algo.label().trim_start_matches("bounded "))?;
             }
-            return write!(f, "{}", if self.anytime { " anytime" } else { "" });
+            write!(f, "{}", if self.anytime { " anytime" } else { "" })?;
+            return write!(f, "{}", if self.cores == 1 { " one-core" } else { "" });
         }
         let algo = if self.anytime { "anytime".to_owned() } else { self.algo.label() };
         write!(f, "{algo} {}", self.solver)?;
@@ -453,7 +466,8 @@ pub fn ablation_wide_matrix(scens: usize) -> Vec<Ladder> {
 
 /// The hard matrix: the [`HARD`] rows on scens 1..=[`HARD_SCENS`], optimal, bounded
 /// eps 0.05 and unbounded, embedded, with the default engine and `--engine classic` side
-/// by side; every rung runs (the rows are different instances, not a ladder).
+/// by side, each with every core and pinned to one; every rung runs (the rows are
+/// different instances, not a ladder).
 pub fn hard_matrix() -> Vec<Ladder> {
     let mut out = Vec::new();
     for s in 1..=HARD_SCENS {
@@ -461,7 +475,9 @@ pub fn hard_matrix() -> Vec<Ladder> {
             for algo in [Algo::Optimal, Algo::Bounded("0.05"), Algo::Unbounded] {
                 for engine in ENGINES {
                     let config = Config::new(algo, "embedded").on(engine);
-                    out.push(fixed(config, map, s, vec![k], "hard"));
+                    for config in [config, config.one_core()] {
+                        out.push(fixed(config, map, s, vec![k], "hard"));
+                    }
                 }
             }
         }
@@ -530,7 +546,8 @@ pub fn frontier_ladder() -> Vec<usize> {
 /// [`FRONTIER_UNBOUNDED`] (`-random-1`), one ladder per algorithm (optimal, bounded
 /// eps 0.05, unbounded, anytime; embedded, the default engine) and per peer given
 /// (`peers`: names of [`PEERS`]: CBSH2-RTC optimal, EECBS w = 1.05, LaCAM3 first plan and
-/// anytime), each stopping at its first unanswered rung: the largest K each answers.
+/// anytime), each with every core and pinned to one, each stopping at its first
+/// unanswered rung: the largest K each answers.
 pub fn frontier_matrix(peers: &[&'static str]) -> Vec<Ladder> {
     let ours = [
         Config::new(Algo::Optimal, "embedded"),
@@ -543,7 +560,8 @@ pub fn frontier_matrix(peers: &[&'static str]) -> Vec<Ladder> {
         "eecbs" => vec![Config::peer(p, Algo::Bounded("0.05"), false)],
         _ => vec![Config::peer(p, Algo::Unbounded, false), Config::peer(p, Algo::Unbounded, true)],
     });
-    let configs: Vec<Config> = ours.into_iter().chain(theirs).collect();
+    // Each ladder twice: with every core and pinned to one (as one job per core runs).
+    let configs: Vec<Config> = ours.into_iter().chain(theirs).flat_map(|c| [c, c.one_core()]).collect();
     let sets = [
         ("frontier-bounded", &FRONTIER_BOUNDED[..], "even-1"),
         ("frontier-unbounded", &FRONTIER_UNBOUNDED[..], "random-1"),

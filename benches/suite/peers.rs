@@ -33,18 +33,28 @@ struct Ran {
     peak_mib: f64,
 }
 
-/// Runs `program` in its own process group, silenced, killing the group `limit` after
-/// the start, and reaps it with `wait4` for its peak memory.
-fn spawn(program: &Path, args: &[String], limit: Option<Duration>) -> Result<Ran, String> {
+/// Runs `program` in its own process group, silenced (pinned to core 0 if `one_core`),
+/// killing the group `limit` after the start, and reaps it with `wait4` for its peak
+/// memory.
+fn spawn(program: &Path, args: &[String], limit: Option<Duration>, one_core: bool) -> Result<Ran, String> {
     let t0 = Instant::now();
-    let child = Command::new(program)
-        .args(args)
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .process_group(0)
-        .spawn()
-        .map_err(|e| format!("cannot run {}: {e}", program.display()))?;
+    let mut command = Command::new(program);
+    command.args(args).stdin(Stdio::null()).stdout(Stdio::null()).stderr(Stdio::null()).process_group(0);
+    if one_core {
+        // SAFETY: an all-zero cpu_set_t is the empty set; CPU_SET writes within it;
+        // sched_setaffinity is async-signal-safe and reads the set it is given.
+        unsafe {
+            let mut set: libc::cpu_set_t = std::mem::zeroed();
+            libc::CPU_SET(0, &mut set);
+            command.pre_exec(move || {
+                match libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &set) {
+                    0 => Ok(()),
+                    _ => Err(std::io::Error::last_os_error()),
+                }
+            });
+        }
+    }
+    let child = command.spawn().map_err(|e| format!("cannot run {}: {e}", program.display()))?;
     let pid = libc::pid_t::try_from(child.id()).map_err(|e| e.to_string())?;
     let mut killed = false;
     loop {
@@ -129,7 +139,7 @@ pub fn run(
         a
     };
     let limit = Duration::from_secs_f64(if lacam { secs.ceil().max(1.0) } else { secs }) + KILL_GRACE;
-    let ran = match spawn(program, &args, Some(limit)) {
+    let ran = match spawn(program, &args, Some(limit), config.cores == 1) {
         Ok(r) => r,
         Err(e) => return failed(e),
     };

@@ -191,7 +191,8 @@ pub fn run(env: &Env, config: &Config, scen: &str, k: usize) -> Outcome {
         Ok(task) => task,
         Err(e) => return Outcome::failed(e.to_string()),
     };
-    let row = match batch::child::run(&env.batch, &task) {
+    let pinned = batch::Env { cpus: (config.cores == 1).then(|| vec![0]), ..env.batch.clone() };
+    let row = match batch::child::run(&pinned, &task) {
         Ok(row) => row,
         Err(e) => return Outcome::failed(e.to_string()),
     };

@@ -186,7 +186,7 @@ fn run_list(args: &RunArgs) -> Result<u8> {
     let drive = args.drive.clone().unwrap_or_else(|| batch::sibling("mapf-drive"));
     let validate = batch::sibling("mapf-validate");
     let plans = args.plans.clone().map(|dir| Plans { dir, format: args.plans_format });
-    let env = Env { drive, validate, timeout, memory, plans, cancel: Default::default() };
+    let env = Env { drive, validate, timeout, memory, plans, cancel: Default::default(), cpus: None };
     let name = output.display().to_string();
     let quiet = args.quiet;
     let summary = batch::run_into(output, &ladders, &Options { env, jobs }, |event| match event {

@@ -41,6 +41,9 @@ pub struct Env {
     pub plans: Option<Plans>,
     /// Kills every running child when raised (a write error stops the batch).
     pub cancel: Cancel,
+    /// The processors each `mapf-drive` may run on (`None`: all of this process's); the
+    /// benchmark suite pins its one-core rows with it.
+    pub cpus: Option<Vec<usize>>,
 }
 
 /// The parts of `mapf-drive`'s plan JSON a row needs (other fields are ignored).
@@ -93,6 +96,7 @@ pub fn check_drive(env: &Env, ladders: &[super::task::Ladder]) -> Result<()> {
             interrupt: &Interrupt::default(),
             memory: None,
             env: Vec::new(),
+            cpus: None,
         });
         if let Some(signal) = crate::interrupt::pending() {
             return Err(BatchError::Interrupted(signal));
@@ -134,6 +138,7 @@ fn check_memory(env: &Env, drive: &str, cancel: &Cancel) -> Result<()> {
         interrupt: &Interrupt::default(),
         memory: Some(memory),
         env: Vec::new(),
+        cpus: None,
     });
     if let Some(signal) = crate::interrupt::pending() {
         return Err(BatchError::Interrupted(signal));
@@ -195,6 +200,7 @@ pub fn run(env: &Env, task: &Task) -> Result<Outcome> {
         interrupt: &Interrupt::default(),
         memory: env.memory,
         env: vec![("TMPDIR", scratch.path().as_os_str().to_owned())],
+        cpus: env.cpus.as_deref(),
     });
     drop(scratch);
     let wall = t0.elapsed().as_secs_f64();
@@ -323,6 +329,7 @@ fn check_plan(env: &Env, task: &Task, json: &str, out: &mut Outcome) -> Result<(
         interrupt: &Interrupt::default(),
         memory: None,
         env: Vec::new(),
+        cpus: None,
     });
     if let Some(signal) = crate::interrupt::pending() {
         return Err(BatchError::Interrupted(signal));

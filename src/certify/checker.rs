@@ -136,6 +136,7 @@ impl Checker {
             interrupt: &limits.interrupt,
             memory: None,
             env: Vec::new(),
+            cpus: None,
         })
         .map_err(|source| CheckError::Run { checker: self.label.clone(), source })?;
         let Some(exit) = finished.exit else {

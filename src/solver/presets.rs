@@ -381,6 +381,7 @@ impl External {
             interrupt: &limits.interrupt,
             memory: None,
             env: Vec::new(),
+            cpus: None,
         })?;
         let result_text = match &result {
             Some(file) => Some(

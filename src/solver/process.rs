@@ -63,6 +63,8 @@ pub(crate) struct Job<'a> {
     pub memory: Option<u64>,
     /// Environment variables the child gets beside the inherited ones.
     pub env: Vec<(&'static str, OsString)>,
+    /// The processors the child may run on (its CPU affinity); `None`: the parent's.
+    pub cpus: Option<&'a [usize]>,
 }
 
 /// What a child reads on its stdin.
@@ -216,6 +218,7 @@ pub(crate) fn run(job: &Job<'_>) -> Result<Finished, SolverError> {
         // SAFETY: getpid has no preconditions; the closure runs between fork and exec
         // and calls only async-signal-safe functions (prctl, getppid, setrlimit, _exit).
         let memory = job.memory.map(|bytes| libc::rlimit { rlim_cur: bytes, rlim_max: bytes });
+        let cpus = job.cpus.map(cpu_set);
         unsafe {
             let parent = libc::getpid();
             command.pre_exec(move || {
@@ -227,6 +230,11 @@ pub(crate) fn run(job: &Job<'_>) -> Result<Finished, SolverError> {
                 }
                 if let Some(limit) = &memory {
                     if libc::setrlimit(libc::RLIMIT_AS, limit) != 0 {
+                        return Err(io::Error::last_os_error());
+                    }
+                }
+                if let Some(set) = &cpus {
+                    if libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), set) != 0 {
                         return Err(io::Error::last_os_error());
                     }
                 }
@@ -315,6 +323,19 @@ pub(crate) fn run(job: &Job<'_>) -> Result<Finished, SolverError> {
             peak_kib,
         })
     })
+}
+
+/// Returns the CPU set of the processors `cpus`.
+#[cfg(target_os = "linux")]
+fn cpu_set(cpus: &[usize]) -> libc::cpu_set_t {
+    // SAFETY: an all-zero cpu_set_t is the empty set; CPU_SET writes within it.
+    unsafe {
+        let mut set: libc::cpu_set_t = std::mem::zeroed();
+        for &cpu in cpus {
+            libc::CPU_SET(cpu, &mut set);
+        }
+        set
+    }
 }
 
 /// Returns the last [`TAIL_LINES`] lines (at most [`TAIL_BYTES`] bytes) of `reader`,

@@ -103,6 +103,7 @@ fn a_rows_outcome_gives_its_tracker_row() {
         memory: None,
         plans: None,
         cancel: Default::default(),
+        cpus: None,
     };
     let scen = fixture(SCEN).display().to_string();
     let row = |args: &str| {

@@ -9,7 +9,7 @@ use mapf_sat::batch::{self, csvline, Status};
 pub const CSV_HEADER: &str =
     "set,map,scen,k,algorithm,eps,model,solver,cardinality,amo,one_position,jobs,engine,technique,status,\
 solved,sum_of_costs,lower_bound,ratio,makespan,wall_seconds,encode_seconds,write_seconds,solve_seconds,\
-encode_share,variables,clauses,iterations,peak_mib,load1,runs,message,anytime,peer";
+encode_share,variables,clauses,iterations,peak_mib,load1,runs,message,anytime,peer,cores";
 
 /// Returns `results.csv`.
 pub fn csv(records: &[Record]) -> String {
@@ -57,6 +57,7 @@ pub fn csv(records: &[Record]) -> String {
             o.note().to_owned(),
             c.anytime.to_string(),
             c.peer.unwrap_or("").to_owned(),
+            c.cores.to_string(),
         ];
         s.push_str(&csvline::line(&fields));
         s.push('\n');
@@ -85,7 +86,7 @@ pub fn from_csv(text: &str) -> Result<Vec<Record>, String> {
     let jobs_col = col("jobs").ok();
     let engine_col = col("engine").ok();
     let technique_col = col("technique").ok();
-    let (anytime_col, peer_col) = (col("anytime").ok(), col("peer").ok());
+    let (anytime_col, peer_col, cores_col) = (col("anytime").ok(), col("peer").ok(), col("cores").ok());
     // Before `--jobs` the stored share was (encode + write) / wall: compute those again.
     let share_col = jobs_col.and(col("encode_share").ok());
     let names = [
@@ -151,6 +152,7 @@ pub fn from_csv(text: &str) -> Result<Vec<Record>, String> {
             technique: optional(technique_col).filter(|t| !t.is_empty()).map(|t| intern(t, &TECHNIQUES)),
             anytime: optional(anytime_col) == Some("true"),
             peer: optional(peer_col).filter(|p| !p.is_empty()).map(|p| intern(p, &PEERS)),
+            cores: optional(cores_col).and_then(|c| c.parse().ok()).unwrap_or(0),
         };
         // mapf-batch's words, and those of files written before the suite used them.
         let status = match get(11) {
