@@ -17,7 +17,11 @@
 //!   at full depth enumerates every successor, so an empty stack proves that no plan
 //!   exists.
 //! - PIBT (module `pibt`) completes each successor configuration, steered by each
-//!   agent's space-use path (module `space_use`). Under [`Model::Pebble`] PIBT never
+//!   agent's space-use path (module `space_use`); of [`PIBT_TRIES`] runs, the one that
+//!   costs least (its step plus the distance to go) is kept.
+//! - A configuration reached again from another adds that edge, and every node a
+//!   cheaper way now reaches takes it (LaCAM*'s rewiring, `Nodes::rewrite`), so the plan
+//!   backed up from the goal is the cheapest the search knows. Under [`Model::Pebble`] PIBT never
 //!   pushes; the constraint trees keep the search complete. Every generated transition
 //!   is checked against the model.
 //!
@@ -47,9 +51,21 @@ pub enum Found {
 }
 
 /// How often a revisit restarts from the initial configuration instead of re-pushing the
-/// revisited one (LaCAM3's random insertion: it shakes the search out of a region it
-/// keeps returning to, and the stack still holds every unfinished configuration).
-const RESTART_PER_MILLE: usize = 100;
+/// revisited one (LaCAM3's random insertion at its default rate, 0.1%: it shakes the
+/// search out of a region it keeps returning to, and the stack still holds every
+/// unfinished configuration). At 10% a maze's first plan took 2,400 configurations
+/// where 370 do.
+const RESTART_PER_MILLE: usize = 1;
+
+/// The same once the search goes round in circles (more revisits than configurations):
+/// LaCAM's own 10%, which crowded grids need.
+const LOOPING_RESTART_PER_MILLE: usize = 100;
+
+/// PIBT runs per expansion, their random ties apart; the successor with the least
+/// [`step_cost`] plus [`to_go`] is kept (LaCAM3's "Monte-Carlo configuration generation").
+/// One run gave first plans 3-14% dearer than LaCAM3's on crowded maps; ten, within a few
+/// percent (docs/engine.md).
+const PIBT_TRIES: usize = 10;
 
 /// Searches for a plan of `instance` under `model`.
 ///
@@ -78,9 +94,12 @@ pub fn solve(
         pibt.prefer[a].extend(path.windows(2).map(|w| (w[0], w[1])));
     }
     let mut nodes = Nodes::new(n);
-    nodes.add(&starts, None, &tables);
+    nodes.add(&starts, None, &tables, &goals);
     let mut stack: Vec<u32> = vec![0];
     let mut successor: Vec<Vertex> = vec![NONE; n];
+    let mut trial: Vec<Vertex> = vec![NONE; n];
+    // Steps that found no new configuration, and whether the search went round in circles.
+    let (mut revisits, mut looping) = (0u64, false);
     let mut constraints: Vec<(u32, Vertex)> = Vec::new();
     loop {
         if stop() {
@@ -96,20 +115,52 @@ pub fn solve(
             continue;
         };
         nodes.constraints_of(h, leaf, &mut constraints);
-        if !pibt.generate(nodes.config(h), &nodes.order, &constraints, &mut successor) {
+        // The best of a few PIBT runs (their random ties differ): the successor with the
+        // least step cost plus distance to go, as LaCAM3 keeps the best of its PIBTs, while
+        // the search finds new configurations; once more of its steps find none (a crowded
+        // instance, where greedy steps go round in circles), one random run a step and
+        // restarts at LaCAM's own rate shake it out, for the rest of the search.
+        looping = looping || revisits > nodes.len() as u64 + 1000;
+        let tries = if looping { 1 } else { PIBT_TRIES };
+        let mut best = u64::MAX;
+        for _ in 0..tries {
+            if pibt.generate(nodes.config(h), &nodes.order, &constraints, &mut trial) {
+                let f = step_cost(nodes.config(h), &trial, &goals) + to_go(&trial, &tables);
+                if f < best {
+                    best = f;
+                    std::mem::swap(&mut successor, &mut trial);
+                }
+            }
+        }
+        if best == u64::MAX {
+            // A constraint no run could complete: as good as going round.
+            revisits += 1;
             continue;
         }
         if let Some(k) = nodes.find(&successor) {
-            let restart = rng.below(1000) < RESTART_PER_MILLE;
+            revisits += 1;
+            nodes.rewrite(h, k, &goals);
+            let per_mille = if looping { LOOPING_RESTART_PER_MILLE } else { RESTART_PER_MILLE };
+            let restart = rng.below(1000) < per_mille;
             stack.push(if restart { 0 } else { k });
             continue;
         }
-        let k = nodes.add(&successor, Some(h), &tables);
+        let k = nodes.add(&successor, Some(h), &tables, &goals);
         if successor == goals {
             return Found::Plan(nodes.paths_to(k, &goals));
         }
         stack.push(k);
     }
+}
+
+/// Returns the cost of the step `from` -> `to`: the agents not at their goal in either.
+fn step_cost(from: &[Vertex], to: &[Vertex], goals: &[Vertex]) -> u64 {
+    from.iter().zip(to).zip(goals).filter(|((&f, &t), &g)| f != g || t != g).count() as u64
+}
+
+/// Returns the sum of the agents' distances to their goals from `config`.
+fn to_go(config: &[Vertex], tables: &[&[u32]]) -> u64 {
+    config.iter().zip(tables).map(|(&v, table)| u64::from(table[v as usize])).sum()
 }
 
 /// One node of a configuration's constraint tree: its parent's index in the same tree,
@@ -143,6 +194,11 @@ struct Nodes {
     parents: Vec<u32>,
     /// The next node whose configuration has the same hash (a chain ending in NONE).
     same_hash: Vec<u32>,
+    /// The cost of the cheapest known way from the initial configuration (sum of step
+    /// costs along the parents).
+    g: Vec<u64>,
+    /// The known successors of each node (the edges rewiring follows).
+    successors: Vec<Vec<u32>>,
     trees: Vec<Tree>,
     by_hash: FxHashMap<u64, u32>,
 }
@@ -157,9 +213,16 @@ impl Nodes {
             order_of: NONE,
             parents: Vec::new(),
             same_hash: Vec::new(),
+            g: Vec::new(),
+            successors: Vec::new(),
             trees: Vec::new(),
             by_hash: FxHashMap::default(),
         }
+    }
+
+    /// Returns the number of configurations explored.
+    fn len(&self) -> usize {
+        self.parents.len()
     }
 
     fn config(&self, k: usize) -> &[Vertex] {
@@ -201,9 +264,15 @@ impl Nodes {
     }
 
     /// Stores `config` (not explored before) as a child of `parent` and returns its id.
-    fn add(&mut self, config: &[Vertex], parent: Option<usize>, tables: &[&[u32]]) -> u32 {
+    fn add(&mut self, config: &[Vertex], parent: Option<usize>, tables: &[&[u32]], goals: &[Vertex]) -> u32 {
         let n = self.n;
         let k = self.parents.len();
+        let g = parent.map_or(0, |p| self.g[p] + step_cost(self.config(p), config, goals));
+        if let Some(p) = parent {
+            self.successors[p].push(k as u32);
+        }
+        self.g.push(g);
+        self.successors.push(Vec::new());
         self.configs.extend_from_slice(config);
         // Dynamic priorities (PIBT): an agent away from its goal gains one each step, one at
         // its goal drops back to its tie-breaking fraction; the first one is d/(big) so
@@ -228,6 +297,28 @@ impl Nodes {
         self.same_hash.push(previous.unwrap_or(NONE));
         self.trees.push(Tree::default());
         id
+    }
+
+    /// Notes that `to` (known) is a successor of `from`, and moves every node a cheaper way
+    /// now reaches to it (its parent, its cost), as LaCAM* does: the path the search backs
+    /// up from the goal is the cheapest known when it gets there.
+    fn rewrite(&mut self, from: usize, to: u32, goals: &[Vertex]) {
+        if !self.successors[from].contains(&to) {
+            self.successors[from].push(to);
+        }
+        let mut queue = std::collections::VecDeque::from([from as u32]);
+        while let Some(a) = queue.pop_front() {
+            let a = a as usize;
+            for i in 0..self.successors[a].len() {
+                let b = self.successors[a][i] as usize;
+                let g = self.g[a] + step_cost(self.config(a), self.config(b), goals);
+                if g < self.g[b] {
+                    self.g[b] = g;
+                    self.parents[b] = a as u32;
+                    queue.push_back(b as u32);
+                }
+            }
+        }
     }
 
     /// Pops the next node of `k`'s constraint tree (expanding it one level lazily), or
