@@ -5,7 +5,6 @@
 //! safe-interval A* reads its safe intervals and its point queries.
 
 use crate::graph::Vertex;
-use rustc_hash::FxHashMap as FastMap;
 
 /// One visit of a planned path to a vertex.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -17,20 +16,14 @@ struct Visit {
 }
 
 /// Every owner's planned positions (an owner is a group, or one agent), by vertex.
+/// Indexed by vertex (grown on demand), not hashed: a safe-interval search asks for a
+/// vertex's visits once per successor it makes, millions of times per second.
 #[derive(Debug, Default)]
 pub(crate) struct Reservations {
     /// Per vertex, every visit before the visiting agent parks, in order of time.
-    visits: FastMap<Vertex, Vec<Visit>>,
+    visits: Vec<Vec<Visit>>,
     /// Per vertex, when an agent arrives there for good, and its group.
-    parked: FastMap<Vertex, (u32, usize)>,
-    /// Who is where on the way, by [`key`], for the point queries of a space-time
-    /// search ([`Reservations::at`]).
-    at: FastMap<u64, usize>,
-}
-
-/// The key of (t, v) in [`Reservations::at`].
-fn key(t: u32, v: Vertex) -> u64 {
-    (u64::from(t) << 32) | u64::from(v)
+    parked: Vec<Option<(u32, usize)>>,
 }
 
 impl Reservations {
@@ -40,30 +33,46 @@ impl Reservations {
             let Some(&end) = path.last() else { continue };
             for (t, &v) in path.iter().enumerate() {
                 let from = t.checked_sub(1).map(|s| path[s]).filter(|&u| u != v);
-                let list = self.visits.entry(v).or_default();
+                let list = self.list_mut(v);
                 let at = list.partition_point(|x| x.t <= t as u32);
                 list.insert(at, Visit { t: t as u32, owner, from });
-                self.at.insert(key(t as u32, v), owner);
             }
-            self.parked.insert(end, (path.len() as u32 - 1, owner));
+            let i = end as usize;
+            if self.parked.len() <= i {
+                self.parked.resize(i + 1, None);
+            }
+            self.parked[i] = Some((path.len() as u32 - 1, owner));
         }
+    }
+
+    fn list_mut(&mut self, v: Vertex) -> &mut Vec<Visit> {
+        let i = v as usize;
+        if self.visits.len() <= i {
+            self.visits.resize_with(i + 1, Vec::new);
+        }
+        &mut self.visits[i]
+    }
+
+    fn list(&self, v: Vertex) -> &[Visit] {
+        self.visits.get(v as usize).map_or(&[], Vec::as_slice)
     }
 
     /// Removes the plan `paths` of group `owner` (as added).
     pub fn remove(&mut self, owner: usize, paths: &[Vec<Vertex>]) {
         for path in paths {
             let Some(&end) = path.last() else { continue };
-            for (t, v) in path.iter().enumerate() {
-                if let Some(list) = self.visits.get_mut(v) {
-                    list.retain(|x| x.owner != owner);
-                }
-                let k = key(t as u32, *v);
-                if self.at.get(&k) == Some(&owner) {
-                    self.at.remove(&k);
+            for (t, &v) in path.iter().enumerate() {
+                let list = self.list_mut(v);
+                // Among the visits at `t` (one, unless plans collide), the owner's.
+                let from = list.partition_point(|x| x.t < t as u32);
+                if let Some(k) =
+                    list[from..].iter().take_while(|x| x.t == t as u32).position(|x| x.owner == owner)
+                {
+                    list.remove(from + k);
                 }
             }
-            if self.parked.get(&end).is_some_and(|p| p.1 == owner) {
-                self.parked.remove(&end);
+            if let Some(p) = self.parked.get_mut(end as usize).filter(|p| p.is_some_and(|p| p.1 == owner)) {
+                *p = None;
             }
         }
     }
@@ -71,26 +80,29 @@ impl Reservations {
     /// Returns the visits of plans to `v` before their agents park, in time order: the
     /// time, the owner, and where it moved in from if it did at that time.
     pub fn visits(&self, v: Vertex) -> impl Iterator<Item = (u32, usize, Option<Vertex>)> + '_ {
-        self.visits.get(&v).into_iter().flatten().map(|x| (x.t, x.owner, x.from))
+        self.list(v).iter().map(|x| (x.t, x.owner, x.from))
     }
 
     /// Returns when an agent parks at `v` for good, and its owner, if one does.
     pub fn parked(&self, v: Vertex) -> Option<(u32, usize)> {
-        self.parked.get(&v).copied()
+        self.parked.get(v as usize).copied().flatten()
     }
 
     /// Returns the group at `v` at `t`, on its way or parked there.
     pub fn at(&self, t: u32, v: Vertex) -> Option<usize> {
-        self.at.get(&key(t, v)).copied().or_else(|| self.parked.get(&v).filter(|p| p.0 <= t).map(|p| p.1))
+        let list = self.list(v);
+        let after = list.partition_point(|x| x.t <= t);
+        let on_the_way = after.checked_sub(1).map(|i| list[i]).filter(|x| x.t == t).map(|x| x.owner);
+        on_the_way.or_else(|| self.parked(v).filter(|p| p.0 <= t).map(|p| p.1))
     }
 
     /// Writes into `out` the safe intervals of `v` (the times nobody is there, as
     /// `[first, last]`, `u32::MAX` for no end) that meet `[from, to]`, in order.
     pub fn free(&self, v: Vertex, from: u32, to: u32, out: &mut Vec<(u32, u32)>) {
         out.clear();
-        let list = self.visits.get(&v).map_or(&[][..], Vec::as_slice);
+        let list = self.list(v);
         // Taken from `end` on: whoever parks there.
-        let end = self.parked.get(&v).map_or(u32::MAX, |p| p.0);
+        let end = self.parked(v).map_or(u32::MAX, |p| p.0);
         let first = list.partition_point(|x| x.t < from);
         let mut start = first.checked_sub(1).map_or(0, |i| list[i].t + 1);
         for x in &list[first..] {
@@ -110,13 +122,12 @@ impl Reservations {
 
     /// Returns the groups whose plans visit `v`.
     pub fn visitors(&self, v: Vertex) -> impl Iterator<Item = usize> + '_ {
-        self.visits.get(&v).into_iter().flatten().map(|x| x.owner)
+        self.list(v).iter().map(|x| x.owner)
     }
 
     /// Returns the last time any plan is at `v` on its way, and whether one parks there.
     pub fn last_at(&self, v: Vertex) -> (Option<u32>, bool) {
-        let last = self.visits.get(&v).and_then(|list| list.iter().map(|x| x.t).max());
-        (last, self.parked.contains_key(&v))
+        (self.list(v).last().map(|x| x.t), self.parked(v).is_some())
     }
 }
 
