@@ -52,6 +52,8 @@ const RESTARTS: usize = 40;
 /// How long the replan of every agent goes on trying orders (the neighbourhoods then
 /// take over: on a crowded map every order may fail, each after seconds on a large one).
 const RESTART_TIME: Duration = Duration::from_secs(3);
+/// How often the search hands a cheaper plan to the incumbent.
+const PUBLISH: Duration = Duration::from_millis(50);
 /// How fast the neighbourhood rules' weights follow their recent gains.
 const REACTION: f64 = 0.1;
 
@@ -88,18 +90,34 @@ pub fn improve(
     if keep_going() && lns.restart(keep_going) {
         incumbent.offer(&lns.paths);
     }
+    // A kept repair is published at most every [`PUBLISH`] (and at the end, whatever
+    // ends it): a copy of the whole plan per kept step would grow with the plan.
+    let (mut published, mut unpublished) = (Instant::now(), false);
+    let mut stepped = Ok(());
     while keep_going() {
         // The atomic cost first: a copy of the plan only when another thread's is cheaper.
         if incumbent.cost().is_some_and(|c| c < lns.cost) {
             if let Some(better) = incumbent.best().filter(|b| b.sum_of_costs < lns.cost) {
                 lns.adopt(better.paths);
+                unpublished = false;
             }
         }
-        if lns.step()? {
+        match lns.step() {
+            Ok(kept) => unpublished |= kept,
+            Err(e) => {
+                stepped = Err(e);
+                break;
+            }
+        }
+        if unpublished && published.elapsed() >= PUBLISH {
             incumbent.offer(&lns.paths);
+            (published, unpublished) = (Instant::now(), false);
         }
     }
-    Ok(())
+    if unpublished {
+        incumbent.offer(&lns.paths);
+    }
+    stepped
 }
 
 /// The neighbourhood rules.
