@@ -178,6 +178,12 @@ fn anytime_improves_until_the_timeout_and_writes_the_best_plan() {
     assert!(first.contains("lower bound") && first.contains("gap"), "{first}");
     let first_cost: u64 = first.split_whitespace().nth(1).and_then(|c| c.parse().ok()).expect(first);
     assert!(num(&plan, "sum_of_costs") <= first_cost, "{plan}");
+    // The neighbourhood search says what it did: "polish  N neighbourhoods in ... K kept".
+    let polish = stderr.lines().find(|l| l.starts_with("polish ")).expect("a polish line");
+    let words: Vec<&str> = polish.split_whitespace().collect();
+    let (tried, kept): (u64, u64) =
+        (words[1].parse().expect(polish), words[words.len() - 2].parse().expect(polish));
+    assert!(words[2] == "neighbourhoods" && tried >= kept, "{polish}");
 }
 
 #[test]

@@ -312,6 +312,7 @@ fn search(
         Event::Bounds { cost, lower, seconds } => {
             crate::diag!("{}", progress::bounds_line(cost, lower, seconds))
         }
+        Event::Polished(polish) => crate::diag!("{}", progress::polish_line(&polish)),
     });
     drop(ticker);
     searched

@@ -2,6 +2,7 @@
 //! when stderr is a terminal.
 
 use mapf_sat::plan::{Answer, Iteration};
+use mapf_sat::search::Polish;
 use std::io::{IsTerminal, Write};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -36,6 +37,15 @@ pub fn bounds_line(cost: Option<u64>, lower: u64, seconds: f64) -> String {
         }
         None => format!("incumbent -  lower bound {lower}  at {seconds:.3}s"),
     }
+}
+
+/// Returns the neighbourhood search's line: how many neighbourhoods it tried, how fast,
+/// and how many of their repairs it kept.
+#[must_use]
+pub fn polish_line(polish: &Polish) -> String {
+    let Polish { neighbourhoods, kept, seconds } = *polish;
+    let rate = if seconds > 0.0 { neighbourhoods as f64 / seconds } else { 0.0 };
+    format!("polish  {neighbourhoods} neighbourhoods in {seconds:.3}s ({rate:.0}/s), {kept} kept")
 }
 
 /// Returns cost / lower - 1 as a percentage ("-" for a zero bound).

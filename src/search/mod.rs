@@ -28,6 +28,7 @@ mod reserve;
 pub mod sat;
 mod share;
 
+pub use planner::lns::Polish;
 pub use sat::engine::{Stats, Techniques};
 
 use crate::algorithm::{Algorithm, Eps};
@@ -309,6 +310,8 @@ pub enum Event<'a> {
         /// Seconds since the search started.
         seconds: f64,
     },
+    /// The neighbourhood search is done: what it did.
+    Polished(Polish),
 }
 
 /// Runs the search on `instance` with the engine of `config`, reporting each step to

@@ -27,6 +27,7 @@
 //! space proves the instance unsolvable.
 
 use super::incumbent::{Best, Incumbent, Target};
+use super::planner::lns::Polish;
 use super::planner::{self, lacam};
 use super::sat::{self, engine_of};
 use super::share::Share;
@@ -162,7 +163,7 @@ pub(super) fn run(
         let mut failure = None;
         for handle in handles {
             match handle.join() {
-                Ok(Ok(())) => {}
+                Ok(Ok(polish)) => polish.into_iter().for_each(|p| emit(Event::Polished(p))),
                 Ok(Err(e)) => failure = failure.or(Some(e)),
                 Err(_) => failure = failure.or(Some(Error::Limit("a search thread panicked".into()))),
             }
@@ -252,7 +253,7 @@ fn helper(
     seed: u64,
     improve: bool,
     rule: Option<&(dyn Fn() -> f64 + Sync)>,
-) -> Result<()> {
+) -> Result<Option<Polish>> {
     let out_of_time = || config.timeout.is_some_and(|t| started.elapsed() >= t);
     let stopped = || halt.is_raised() || out_of_time() || config.interrupt.pending().is_some();
     let share = rule.map(|rule| Share::new(started, rule));
@@ -269,12 +270,12 @@ fn helper(
         lacam::Found::Unsolvable => {
             unsolvable.store(true, Ordering::SeqCst);
             incumbent.cancel().raise();
-            return Ok(());
+            return Ok(None);
         }
-        lacam::Found::Stopped => return Ok(()),
+        lacam::Found::Stopped => return Ok(None),
     }
     if !improve {
-        return Ok(());
+        return Ok(None);
     }
     // Once the rule is met (bounded, unbounded), polish as long again as it took (the
     // replan of every agent always runs once), then end the run.
@@ -295,7 +296,7 @@ fn helper(
     if incumbent.met() {
         incumbent.cancel().raise();
     }
-    improved
+    improved.map(Some)
 }
 
 /// Returns the run's answer from the SAT side's, the incumbent and what the helpers said.

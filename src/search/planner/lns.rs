@@ -58,6 +58,7 @@ const PUBLISH: Duration = Duration::from_millis(50);
 const REACTION: f64 = 0.1;
 
 /// Improves `incumbent`'s plan while `keep_going` says so; `halt` ends its solver calls.
+/// Returns how many neighbourhoods it tried and kept, in how long.
 ///
 /// # Errors
 /// A solver that cannot be made or fails (not a limit: a repair that runs out of time
@@ -70,8 +71,9 @@ pub fn improve(
     halt: &Cancel,
     keep_going: &dyn Fn() -> bool,
     seed: u64,
-) -> Result<()> {
-    let Some(best) = incumbent.best() else { return Ok(()) };
+) -> Result<Polish> {
+    let began = Instant::now();
+    let Some(best) = incumbent.best() else { return Ok(Polish::default()) };
     let solver =
         if crate::solver::in_process(&config.solver) { config.solver.clone() } else { "embedded".into() };
     let sub = Config {
@@ -94,6 +96,7 @@ pub fn improve(
     // ends it): a copy of the whole plan per kept step would grow with the plan.
     let (mut published, mut unpublished) = (Instant::now(), false);
     let mut stepped = Ok(());
+    let mut kept = 0;
     while keep_going() {
         // The atomic cost first: a copy of the plan only when another thread's is cheaper.
         if incumbent.cost().is_some_and(|c| c < lns.cost) {
@@ -103,7 +106,10 @@ pub fn improve(
             }
         }
         match lns.step() {
-            Ok(kept) => unpublished |= kept,
+            Ok(better) => {
+                unpublished |= better;
+                kept += u64::from(better);
+            }
             Err(e) => {
                 stepped = Err(e);
                 break;
@@ -117,7 +123,18 @@ pub fn improve(
     if unpublished {
         incumbent.offer(&lns.paths);
     }
-    stepped
+    stepped.map(|()| Polish { neighbourhoods: lns.steps, kept, seconds: began.elapsed().as_secs_f64() })
+}
+
+/// What a neighbourhood search did ([`improve`]): the `polish` line of a run.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Polish {
+    /// Neighbourhoods tried.
+    pub neighbourhoods: u64,
+    /// Neighbourhoods whose repair was kept (cheaper).
+    pub kept: u64,
+    /// Seconds it ran, the replan of every agent included.
+    pub seconds: f64,
 }
 
 /// The neighbourhood rules.
