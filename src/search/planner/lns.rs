@@ -49,8 +49,10 @@ const RESTART_NODES: usize = 400_000;
 /// How many orders the replan of every agent tries (one try of 1000 agents on
 /// warehouse-20-40-10-2-1 takes about 0.1 s; the ninth succeeded there).
 const RESTARTS: usize = 40;
-/// How long the replan of every agent goes on trying orders (the neighbourhoods then
-/// take over: on a crowded map every order may fail, each after seconds on a large one).
+/// How long the replan of every agent goes on trying orders, the last try included (the
+/// neighbourhoods then take over). On crowded maps every order may fail: at 1000 agents
+/// on ten such rows none succeeded, after 0.1 to 8.7 s; on warehouse-20-40-10-2-1 and
+/// den520d it makes the plan 10% and 8% cheaper within 2.4 s.
 const RESTART_TIME: Duration = Duration::from_secs(3);
 /// How often the search hands a cheaper plan to the incumbent.
 const PUBLISH: Duration = Duration::from_millis(50);
@@ -208,7 +210,8 @@ impl<'c, 'a> Lns<'c, 'a> {
     /// open map, where longest first makes the short ones wait at their goals for the
     /// long ones to pass (Berlin_1_256, 300 agents: 0.1% above the bound against 9.8%).
     /// An agent that finds no path moves to the front of the order for the next try
-    /// (up to [`RESTARTS`] tries within [`RESTART_TIME`], while `keep_going` says so).
+    /// (up to [`RESTARTS`] tries within [`RESTART_TIME`], while `keep_going` says so; both
+    /// are asked before each agent, so a shared core's pacing holds within a try).
     fn restart(&mut self, keep_going: &dyn Fn() -> bool) -> bool {
         let dist = self.ctx.dist;
         let mut agents: Vec<usize> = (0..self.paths.len()).collect();
@@ -220,7 +223,10 @@ impl<'c, 'a> Lns<'c, 'a> {
         let mut found = Err(0);
         let began = Instant::now();
         for _ in 0..RESTARTS {
-            found = self.by_astar_in_order(&agents, old, RESTART_NODES);
+            // The budget holds within a try too: one try of 1000 agents on lak303d took
+            // 8.7 s, and on crowded maps every try fails.
+            let out_of_time = || !keep_going() || began.elapsed() >= RESTART_TIME;
+            found = self.by_astar_in_order(&agents, old, RESTART_NODES, &out_of_time);
             match found {
                 Err(i) if i < agents.len() && keep_going() && began.elapsed() < RESTART_TIME => {
                     let a = agents.remove(i);
@@ -397,36 +403,41 @@ impl<'c, 'a> Lns<'c, 'a> {
     fn by_astar(&mut self, agents: &[usize], old: u64) -> Option<Vec<Vec<Vertex>>> {
         let mut shuffled = agents.to_vec();
         self.rng.shuffle(&mut shuffled);
-        let new = self.by_astar_in_order(&shuffled, old, ASTAR_NODES).ok()?;
+        let new = self.by_astar_in_order(&shuffled, old, ASTAR_NODES, &|| false).ok()?;
         let mut by_agent: Vec<(usize, Vec<Vertex>)> = shuffled.into_iter().zip(new).collect();
         by_agent.sort_by_key(|(a, _)| agents.iter().position(|b| b == a));
         Some(by_agent.into_iter().map(|(_, p)| p).collect())
     }
 
     /// [`Lns::by_astar`] in the order of `agents`, each A* within `nodes`; the paths in
-    /// that order, or the index of the agent that found none.
+    /// that order, or the index of the agent that found none (`usize::MAX` when
+    /// `give_up` said so before an agent).
     fn by_astar_in_order(
         &mut self,
         agents: &[usize],
         old: u64,
         nodes: usize,
+        give_up: &dyn Fn() -> bool,
     ) -> std::result::Result<Vec<Vec<Vertex>>, usize> {
-        let order: Vec<usize> = (0..agents.len()).collect();
         let dist = self.ctx.dist;
         let mut left = old.checked_sub(1).ok_or(usize::MAX)?;
         let mut floor: u64 = agents.iter().map(|&a| u64::from(dist.xi0_of(a))).sum();
         let mut new: Vec<Option<Vec<Vertex>>> = vec![None; agents.len()];
-        for &i in &order {
-            let a = agents[i];
+        for (i, &a) in agents.iter().enumerate() {
             floor -= u64::from(dist.xi0_of(a));
-            let found = left.checked_sub(floor).and_then(|cap| self.astar(a, cap, nodes));
+            let given_up = give_up();
+            let found = if given_up {
+                None
+            } else {
+                left.checked_sub(floor).and_then(|cap| self.astar(a, cap, nodes))
+            };
             let Some(path) = found else {
                 for (j, path) in new.iter().enumerate() {
                     if let Some(path) = path {
                         self.reserved.remove(agents[j], std::slice::from_ref(path));
                     }
                 }
-                return Err(i);
+                return Err(if given_up { usize::MAX } else { i });
             };
             left -= path_cost(&path);
             self.reserved.add(a, std::slice::from_ref(&path));
@@ -488,5 +499,40 @@ impl<'c, 'a> Lns<'c, 'a> {
             }
         }
         Ok(best)
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use crate::instance::json::test_instance;
+
+    #[test]
+    fn the_replan_of_every_agent_stops_within_a_try_when_told() {
+        // A 4-cycle, where agent 0 goes from 0 to 1 the long way round, and an edge apart.
+        let inst = test_instance(
+            r#"{"vertices":6,"edges":[[0,1],[1,2],[2,3],[3,0],[4,5]],
+                "agents":[{"start":0,"goal":1},{"start":4,"goal":5}]}"#,
+        );
+        let paths = vec![vec![0, 3, 2, 1], vec![4, 5]];
+        let dist = Distances::new(&inst).unwrap();
+        let (config, excess) = (Config::default(), formula::Excess::new(2));
+        let ctx = Context::quiet(&inst, &dist, &excess, &config, Cancel::default());
+        // Going on, the shortest path replaces the detour.
+        let mut lns = Lns::new(&ctx, paths.clone(), 1);
+        assert!(lns.restart(&|| true));
+        assert_eq!(lns.paths, vec![vec![0, 1], vec![4, 5]]);
+        // Told to stop after the first agent of the try: the plan and its reservations as
+        // they were (a try of 1000 agents on lak303d took 8.7 s past its budget).
+        let mut lns = Lns::new(&ctx, paths.clone(), 1);
+        let calls = std::cell::Cell::new(0);
+        let once = || {
+            calls.set(calls.get() + 1);
+            calls.get() == 1
+        };
+        assert!(!lns.restart(&once));
+        assert_eq!(lns.paths, paths);
+        assert_eq!((lns.reserved.at(1, 3), lns.reserved.at(1, 5)), (Some(0), Some(1)));
     }
 }
