@@ -128,6 +128,18 @@ impl<'a> Incumbent<'a> {
         self.cost().is_some_and(|c| c <= self.lower())
     }
 
+    /// Returns whether a plan of objective `cost` would meet the stop rule, with the
+    /// bound proved now.
+    pub fn meets(&self, cost: u64) -> bool {
+        let lower = self.lower();
+        match self.target {
+            Target::Proof => cost <= lower,
+            Target::Factor(eps) => cost <= eps.max_cost(lower),
+            Target::First => true,
+            Target::Never => false,
+        }
+    }
+
     /// Returns whether a met rule waits for the polishing thread to end the run (a
     /// factor or a first plan; see the module docs).
     pub fn polished(&self) -> bool {
@@ -147,16 +159,31 @@ impl<'a> Incumbent<'a> {
     fn changed(&self) {
         let (cost, lower) = (self.cost(), self.lower());
         (self.notify)(cost, lower);
-        let met = cost.is_some_and(|c| match self.target {
-            Target::Proof => c <= lower,
-            Target::Factor(eps) => c <= eps.max_cost(lower),
-            Target::First => true,
-            Target::Never => false,
-        });
+        let met = cost.is_some_and(|c| self.meets(c));
         let first = met && !self.met.swap(true, Ordering::SeqCst);
         let proof = met && cost.is_some_and(|c| c <= lower);
         if proof || (first && !self.polished()) {
             self.cancel.raise();
         }
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_plan_meets_the_rule_by_the_bound_proved_now() {
+        let quiet = |_: Option<u64>, _: u64| {};
+        let eps: crate::algorithm::Eps = "0.1".parse().unwrap();
+        let factor = Incumbent::new(false, 100, Target::Factor(eps), &quiet);
+        assert!(factor.meets(110) && !factor.meets(111));
+        factor.raise(110);
+        assert!(factor.meets(121) && !factor.meets(122));
+        let proof = Incumbent::new(false, 100, Target::Proof, &quiet);
+        assert!(proof.meets(100) && !proof.meets(101));
+        assert!(Incumbent::new(false, 0, Target::First, &quiet).meets(u64::MAX));
+        assert!(!Incumbent::new(false, 0, Target::Never, &quiet).meets(0));
     }
 }

@@ -94,8 +94,9 @@ pub fn improve(
     if keep_going() && lns.restart(keep_going) {
         incumbent.offer(&lns.paths);
     }
-    // A kept repair is published at most every [`PUBLISH`] (and at the end, whatever
-    // ends it): a copy of the whole plan per kept step would grow with the plan.
+    // A kept repair is published at most every [`PUBLISH`], at once if it meets the stop
+    // rule, and at the end, whatever ends it: a copy of the whole plan per kept step
+    // would grow with the plan.
     let (mut published, mut unpublished) = (Instant::now(), false);
     let mut stepped = Ok(());
     let mut kept = 0;
@@ -117,7 +118,7 @@ pub fn improve(
                 break;
             }
         }
-        if unpublished && published.elapsed() >= PUBLISH {
+        if unpublished && (published.elapsed() >= PUBLISH || incumbent.meets(lns.cost)) {
             incumbent.offer(&lns.paths);
             (published, unpublished) = (Instant::now(), false);
         }
