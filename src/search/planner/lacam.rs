@@ -17,7 +17,7 @@
 //!   at full depth enumerates every successor, so an empty stack proves that no plan
 //!   exists.
 //! - PIBT (module `pibt`) completes each successor configuration, steered by each
-//!   agent's space-use path (module `space_use`); of [`PIBT_TRIES`] runs, the one that
+//!   agent's space-use path (module `space_use`); of `PIBT_TRIES` runs, the one that
 //!   costs least (its step plus the distance to go) is kept.
 //! - A configuration reached again from another adds that edge, and every node a
 //!   cheaper way now reaches takes it (LaCAM*'s rewiring, `Nodes::rewrite`), so the plan

@@ -129,7 +129,7 @@ pub fn improve(
     stepped.map(|()| Polish { neighbourhoods: lns.steps, kept, seconds: began.elapsed().as_secs_f64() })
 }
 
-/// What a neighbourhood search did ([`improve`]): the `polish` line of a run.
+/// What a neighbourhood search did (its `improve`): the `polish` line of a run.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Polish {
     /// Neighbourhoods tried.
