@@ -278,7 +278,7 @@ fn helper(
         return Ok(None);
     }
     // Once the rule is met (bounded, unbounded), polish as long again as it took (the
-    // replan of every agent always runs once), then end the run.
+    // replan of every agent included: it stops between two agents), then end the run.
     let met_at = std::cell::Cell::new(None::<f64>);
     let keep_going = || {
         if stop() || incumbent.proved() {

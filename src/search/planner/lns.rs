@@ -223,13 +223,13 @@ impl<'c, 'a> Lns<'c, 'a> {
         }
         let mut found = Err(0);
         let began = Instant::now();
+        // The budget holds within a try too: one try of 1000 agents on lak303d took 8.7 s,
+        // and on crowded maps every try fails.
+        let out_of_time = || !keep_going() || began.elapsed() >= RESTART_TIME;
         for _ in 0..RESTARTS {
-            // The budget holds within a try too: one try of 1000 agents on lak303d took
-            // 8.7 s, and on crowded maps every try fails.
-            let out_of_time = || !keep_going() || began.elapsed() >= RESTART_TIME;
             found = self.by_astar_in_order(&agents, old, RESTART_NODES, &out_of_time);
             match found {
-                Err(i) if i < agents.len() && keep_going() && began.elapsed() < RESTART_TIME => {
+                Err(i) if i < agents.len() && !out_of_time() => {
                     let a = agents.remove(i);
                     agents.insert(0, a);
                 }
