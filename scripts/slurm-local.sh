@@ -14,7 +14,11 @@ cmd=${1:?usage: slurm-local.sh start|stop DIR} dir=${2:?usage: slurm-local.sh st
 stop() {
   for pid_file in "$dir/slurmd.pid" "$dir/slurmctld.pid" "$dir/munge/munged.pid"; do
     if [ -f "$pid_file" ]; then
-      kill "$(cat "$pid_file")" 2>/dev/null || true
+      pid=$(cat "$pid_file")
+      kill "$pid" 2>/dev/null || true
+      # slurmctld writes its state as it exits: DIR may be removed only once it is gone
+      # (a test run once failed on `rm -rf DIR`: "state: Directory not empty").
+      for _ in $(seq 100); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
       rm -f "$pid_file"
     fi
   done
