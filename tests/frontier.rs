@@ -184,6 +184,22 @@ fn anytime_improves_until_the_timeout_and_writes_the_best_plan() {
     let (tried, kept): (u64, u64) =
         (words[1].parse().expect(polish), words[words.len() - 2].parse().expect(polish));
     assert!(words[2] == "neighbourhoods" && tried >= kept, "{polish}");
+    // The plan file's `bounds` list the same moments, the cost against time: the first
+    // plan's cost among them, costs falling and bounds rising as time goes, and the
+    // file's own pair last.
+    let bounds = plan["bounds"].as_array().expect("a bounds list");
+    let pair = |b: &serde_json::Value| {
+        (b["seconds"].as_f64().expect("seconds"), b["cost"].as_u64(), num(b, "lower_bound"))
+    };
+    let pairs: Vec<(f64, Option<u64>, u64)> = bounds.iter().map(pair).collect();
+    assert!(pairs.iter().any(|p| p.1 == Some(first_cost)), "{pairs:?}");
+    for w in pairs.windows(2) {
+        assert!(w[0].0 <= w[1].0 && w[0].2 <= w[1].2, "{pairs:?}");
+        assert!(w[0].1.is_none() || w[1].1 <= w[0].1, "{pairs:?}");
+    }
+    let last = pairs.last().expect("a last pair");
+    assert_eq!((last.1, last.2), (Some(num(&plan, "sum_of_costs")), num(&plan, "lower_bound")), "{pairs:?}");
+    assert!(last.0 <= 3.0, "{pairs:?}");
 }
 
 #[test]

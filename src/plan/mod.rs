@@ -114,6 +114,24 @@ pub struct Meta {
     /// certification was not asked for.
     #[serde(default)]
     pub certified: Option<bool>,
+    /// The run's incumbent and proven lower bound as they improved, at most five times a
+    /// second after the first plan (a proof is always listed): the cost against time of
+    /// an anytime run. Empty when the run does not say.
+    #[serde(default)]
+    pub bounds: Vec<Bound>,
+}
+
+/// The incumbent and the proven lower bound at one moment of the run that wrote a plan.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Bound {
+    /// Seconds since the search started.
+    pub seconds: f64,
+    /// The incumbent's objective (the sum of costs; the makespan for
+    /// [`Algorithm::Makespan`]), `None` before the first plan.
+    pub cost: Option<u64>,
+    /// The proven lower bound on the optimal objective.
+    pub lower_bound: u64,
 }
 
 /// One solved formula F(mu, Delta') of the search.

@@ -40,7 +40,7 @@ use crate::encode::EncodeError;
 use crate::graph::Vertex;
 use crate::instance::Instance;
 use crate::model::Model;
-use crate::plan::{Claims, Iteration, Meta, Plan, Status};
+use crate::plan::{Bound, Claims, Iteration, Meta, Plan, Status};
 use crate::solver::{Solve, SolverError};
 use std::time::Duration;
 
@@ -190,6 +190,7 @@ pub fn plan_file(
     status: Status,
     lower_bound: u64,
     iterations: &[Iteration],
+    bounds: &[Bound],
 ) -> Plan {
     let mut plan = Plan::new(paths);
     plan.claims = Claims {
@@ -205,6 +206,7 @@ pub fn plan_file(
         solver: Some(solver.to_owned()),
         iterations: iterations.to_vec(),
         certified: None,
+        bounds: bounds.to_vec(),
     };
     plan
 }
@@ -233,13 +235,23 @@ pub struct Outcome {
     pub engine: Option<Stats>,
     /// Which iterations prove the lower bound.
     pub proof: Proof,
+    /// The incumbent and the bound as they improved ([`Event::Bounds`], as reported).
+    pub bounds: Vec<Bound>,
 }
 
 impl Outcome {
     /// Returns the solved plan file ([`plan_file`]).
     #[must_use]
     pub fn plan(&self, config: &Config, solver: &str) -> Plan {
-        plan_file(config, solver, self.paths.clone(), Status::Solved, self.lower_bound, &self.iterations)
+        plan_file(
+            config,
+            solver,
+            self.paths.clone(),
+            Status::Solved,
+            self.lower_bound,
+            &self.iterations,
+            &self.bounds,
+        )
     }
 }
 
@@ -373,6 +385,8 @@ pub struct Partial {
     pub proof: Proof,
     /// The signal (SIGINT, SIGTERM, SIGHUP) that stopped the search, if one did.
     pub signal: Option<i32>,
+    /// The incumbent and the bound as they improved ([`Event::Bounds`], as reported).
+    pub bounds: Vec<Bound>,
 }
 
 impl Partial {
@@ -381,7 +395,7 @@ impl Partial {
     pub fn plan(&self, config: &Config, solver: &str) -> Plan {
         let paths = self.best.as_ref().map(|b| b.0.clone()).unwrap_or_default();
         let status = Status::Limit { reason: self.reason.clone() };
-        plan_file(config, solver, paths, status, self.lower_bound, &self.iterations)
+        plan_file(config, solver, paths, status, self.lower_bound, &self.iterations, &self.bounds)
     }
 }
 

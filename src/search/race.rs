@@ -35,7 +35,7 @@ use super::{costs, Config, Engine, Event, Guarantee, Outcome, Partial, Proof};
 use crate::algorithm::Algorithm;
 use crate::distances::Distances;
 use crate::instance::Instance;
-use crate::plan::{Answer, Iteration};
+use crate::plan::{Answer, Bound, Iteration};
 use crate::search::{Error, Result};
 use crate::solver::{Cancel, Solve, SolverError};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -67,7 +67,9 @@ pub(super) fn run(
     };
     // A line per improvement would flood stderr (the neighbourhood search improves
     // hundreds of times a second): the first incumbent, a proof, and then five a second.
+    // The plan file lists the same (`bounds`).
     let last = Mutex::new((None::<f64>, false));
+    let history = Mutex::new(Vec::<Bound>::new());
     let notify = |cost: Option<u64>, lower: u64| {
         let seconds = started.elapsed().as_secs_f64();
         let Ok(mut last) = last.lock() else { return };
@@ -75,6 +77,9 @@ pub(super) fn run(
         let proved = cost.is_some_and(|c| c <= lower);
         if first || proved || last.0.map_or(true, |t| seconds - t >= 0.2) {
             *last = (Some(seconds), last.1 || cost.is_some());
+            if let Ok(mut history) = history.lock() {
+                history.push(Bound { seconds, cost, lower_bound: lower });
+            }
             emit(Event::Bounds { cost, lower, seconds });
         }
     };
@@ -174,7 +179,27 @@ pub(super) fn run(
             ));
         }
         let iterations = iterations.into_inner().unwrap_or_default();
-        finish(config, dist, &incumbent, searched, failure, iterations)
+        let mut bounds =
+            std::mem::take(&mut *history.lock().unwrap_or_else(std::sync::PoisonError::into_inner));
+        // The list ends with the answer's own pair (the SAT side's proof is not the
+        // incumbent's; the last improvements may have come within the throttle).
+        let mut end = |cost: Option<u64>, lower_bound: u64| {
+            if bounds.last().map_or(true, |b| (b.cost, b.lower_bound) != (cost, lower_bound)) {
+                bounds.push(Bound { seconds: started.elapsed().as_secs_f64(), cost, lower_bound });
+            }
+            std::mem::take(&mut bounds)
+        };
+        let objective = |sum_of_costs: u64, makespan_: u64| if makespan { makespan_ } else { sum_of_costs };
+        match finish(config, dist, &incumbent, searched, failure, iterations) {
+            Ok(o) => {
+                Ok(Outcome { bounds: end(Some(objective(o.sum_of_costs, o.makespan)), o.lower_bound), ..o })
+            }
+            Err(Error::Stopped(p)) => {
+                let cost = p.best.as_ref().map(|b| objective(b.1, b.2));
+                Err(Error::Stopped(Box::new(Partial { bounds: end(cost, p.lower_bound), ..*p })))
+            }
+            Err(e) => Err(e),
+        }
     })
 }
 
@@ -337,6 +362,7 @@ fn finish(
                         engine: None,
                         proof: Proof::Missing("interrupted".into()),
                         signal: Some(signal),
+                        bounds: Vec::new(),
                     }
                 }
                 e => return Err(e),
@@ -412,6 +438,7 @@ fn answer(
         iterations: partial.as_ref().map_or(iterations, |p| p.iterations.clone()),
         engine: partial.as_ref().and_then(|p| p.engine),
         proof: partial.map_or(Proof::Missing("the incumbent's bound".into()), |p| p.proof),
+        bounds: Vec::new(),
     }
 }
 

@@ -22,7 +22,7 @@ use crate::instance::jsonpath::{json_path, locate, Step};
 use crate::instance::{InputError, InputErrorKind, Instance};
 use crate::model::Model;
 use crate::plan::file::{OffGraph, PlanFile};
-use crate::plan::{Algorithm, Claims, Eps, Iteration, Meta, Plan, Status};
+use crate::plan::{Algorithm, Bound, Claims, Eps, Iteration, Meta, Plan, Status};
 use serde::Deserialize;
 use std::fmt::{self, Write as _};
 
@@ -52,6 +52,8 @@ struct RawPlan {
     iterations: Option<Vec<Iteration>>,
     #[serde(default)]
     certified: Option<bool>,
+    #[serde(default)]
+    bounds: Option<Vec<Bound>>,
 }
 
 #[derive(Deserialize, Clone, Copy, PartialEq, Eq)]
@@ -198,6 +200,7 @@ pub(crate) fn parse(text: &str, path: &str, instance: &Instance) -> Result<PlanF
         solver: raw.solver,
         iterations: raw.iterations.unwrap_or_default(),
         certified: raw.certified,
+        bounds: raw.bounds.unwrap_or_default(),
     };
     Ok(assemble(places, claims, meta))
 }
@@ -265,7 +268,23 @@ pub(crate) fn write(plan: &Plan, instance: &Instance) -> String {
         out.push_str(if i == 0 { "\n    " } else { ",\n    " });
         out.push_str(&serde_json::to_string(it).unwrap_or_else(|_| "null".to_owned()));
     }
-    out.push_str(if m.iterations.is_empty() { "]\n}\n" } else { "\n  ]\n}\n" });
+    out.push_str(if m.iterations.is_empty() { "]" } else { "\n  ]" });
+    // One bound per line, after the iterations: a long anytime run lists thousands.
+    if !m.bounds.is_empty() {
+        out.push_str(",\n  \"bounds\": [");
+        for (i, b) in m.bounds.iter().enumerate() {
+            out.push_str(if i == 0 { "\n    " } else { ",\n    " });
+            let _ = write!(
+                out,
+                "{{\"seconds\": {:.3}, \"cost\": {}, \"lower_bound\": {}}}",
+                b.seconds,
+                opt(b.cost),
+                b.lower_bound
+            );
+        }
+        out.push_str("\n  ]");
+    }
+    out.push_str("\n}\n");
     out
 }
 
@@ -307,6 +326,10 @@ mod tests {
             calls: None,
             start: None,
         });
+        plan.meta.bounds = vec![
+            Bound { seconds: 0.5, cost: None, lower_bound: 5 },
+            Bound { seconds: 1.25, cost: Some(6), lower_bound: 6 },
+        ];
         let text = plan.to_json(&inst);
         insta::assert_snapshot!(text, @r#"
         {
@@ -324,6 +347,10 @@ mod tests {
           "solver": "cadical \"1.9\"",
           "iterations": [
             {"delta":0,"mu":3,"delta_prime":null,"variables":10,"clauses":20,"encode_seconds":0.25,"solve_seconds":1.5,"answer":"SAT"}
+          ],
+          "bounds": [
+            {"seconds": 0.500, "cost": null, "lower_bound": 5},
+            {"seconds": 1.250, "cost": 6, "lower_bound": 6}
           ]
         }
         "#);
@@ -374,7 +401,7 @@ mod tests {
         let inst = grid();
         let cases = [
             ("{\"agents\": [\n  {\"path\": [[0,0], [1]]}]}", "p.json:2:22: invalid length 1, expected a cell [x, y] or a vertex id"),
-            ("{\"agents\": [], \"sum_of_cost\": 3}", "p.json:1:28: unknown field `sum_of_cost`, expected one of `status`, `limit`, `agents`, `sum_of_costs`, `makespan`, `lower_bound`, `algorithm`, `eps`, `model`, `solver`, `iterations`, `certified`"),
+            ("{\"agents\": [], \"sum_of_cost\": 3}", "p.json:1:28: unknown field `sum_of_cost`, expected one of `status`, `limit`, `agents`, `sum_of_costs`, `makespan`, `lower_bound`, `algorithm`, `eps`, `model`, `solver`, `iterations`, `certified`, `bounds`"),
             ("{\"agents\": [\n {\"path\": []}]}", "p.json:2:11: agents[0].path: expected at least one position (the agent's start at t=0)"),
             ("{\"agents\": [\n {\"start\": [0,1], \"path\": [[0,0]]}]}", "p.json:2:12: agents[0].start: (0,1) is not the start of agent 0, which is (0,0)"),
             ("{\"agents\": [{\"path\": [3]}]}", "p.json:1:23: agents[0].path[0]: expected a cell [x, y] (the instance is a grid map), found vertex id 3"),

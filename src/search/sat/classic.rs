@@ -439,6 +439,7 @@ impl Search<'_> {
             iterations,
             engine: None,
             proof: crate::search::Proof::From(0),
+            bounds: Vec::new(),
         }
     }
 }
@@ -462,6 +463,7 @@ impl Search<'_> {
             engine: None,
             proof: crate::search::Proof::From(0),
             signal: None,
+            bounds: Vec::new(),
         }
     }
 }

@@ -319,6 +319,7 @@ impl<'a> Independence<'a> {
             iterations: ctx.iterations.borrow().clone(),
             engine: Some(self.stats(ctx)),
             proof: unproved(),
+            bounds: Vec::new(),
         }
     }
 
@@ -345,6 +346,7 @@ impl<'a> Independence<'a> {
             engine: Some(self.stats(ctx)),
             proof: unproved(),
             signal: None,
+            bounds: Vec::new(),
         }
     }
 }
