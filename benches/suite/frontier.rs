@@ -148,7 +148,10 @@ pub fn tables(records: &[Record], timeout: f64) -> String {
 /// gap of the answered rows that have a bound), one line per configuration.
 pub fn charts(records: &[Record], timeout: f64) -> Vec<(String, Chart)> {
     let mut out = Vec::new();
-    for ((_, scen), configs) in ladders(records) {
+    // The crowded set's ladders have one rung each: nothing to draw against K.
+    for ((_, scen), configs) in
+        ladders(records).into_iter().filter(|((set, _), _)| *set != "frontier-crowded")
+    {
         let answered = |rows: &Vec<&Record>, y: &dyn Fn(&Record) -> Option<f64>| -> Vec<(f64, f64)> {
             rows.iter().filter(|r| r.answered()).filter_map(|r| Some((r.k as f64, y(r)?))).collect()
         };

@@ -16,10 +16,12 @@
 //! own, and its plan is checked by `mapf-validate`. `matrix` says which rows
 //! exist, `report` turns rows into tables and pictures (`svg`), `sizes` measures formula
 //! sizes and encoder throughput in-process, `frontier` makes the frontier matrix's
-//! report and `peers` runs the peer solvers of its rows. The Markdown rows table streams to stdout as
+//! report, `anytime` the anytime rows' cost against time beside LaCAM3's, and `peers` runs
+//! the peer solvers of its rows. The Markdown rows table streams to stdout as
 //! rows finish; progress goes to stderr. Exit 1 if a plan was invalid or rows contradict
 //! each other. See docs/benchmarks.md.
 
+mod anytime;
 mod frontier;
 mod matrix;
 mod peers;
@@ -60,6 +62,8 @@ enum MatrixName {
     LazyConflicts,
     /// The frontier's largest-K ladders: optimal, bounded 1.05, unbounded and anytime on 11 maps (and the peers given), --timeout 30 by default.
     Frontier,
+    /// Twelve crowded rows at their scens' largest K: first plan and anytime, ours and LaCAM3's if given, cost against time; --timeout 30 by default.
+    Crowded,
 }
 
 /// Runs a benchmark matrix of mapf-drive rows and writes results.csv, summary.md and SVG pictures.
@@ -116,8 +120,8 @@ struct Args {
     /// The frontier matrix also runs EECBS with --suboptimality 1.05, this program.
     #[arg(long, value_name = "PATH")]
     eecbs: Option<PathBuf>,
-    /// The frontier matrix also runs LaCAM3 (single thread; first plan, and anytime to the
-    /// limit), this program (its `main`).
+    /// The frontier and crowded matrices also run LaCAM3 (first plan, and anytime to the
+    /// limit; single thread on the rows pinned to one core), this program (its `main`).
     #[arg(long, value_name = "PATH")]
     lacam: Option<PathBuf>,
     /// Passed by `cargo bench`. Without it (`cargo test --all-targets` runs benches
@@ -200,6 +204,7 @@ fn plan(args: &Args, matrix_name: MatrixName, root: &Path) -> Vec<(Ladder, Vec<u
         MatrixName::Hard => matrix::hard_matrix(),
         MatrixName::EngineAblation => matrix::engine_ablation_matrix(),
         MatrixName::LazyConflicts => matrix::lazy_conflicts_matrix(),
+        MatrixName::Crowded => matrix::crowded_matrix(args.lacam.is_some()),
         MatrixName::Frontier => {
             let peers: Vec<&'static str> = peer_programs(args).into_keys().collect();
             let mut ladders = matrix::frontier_matrix(&peers);
@@ -292,7 +297,9 @@ fn run_plan(
 /// Writes the pictures of each set present; returns their file names.
 fn pictures(records: &[Record], timeout: f64, out_dir: &Path) -> Vec<String> {
     let mut files = Vec::new();
-    for (file, chart) in frontier::charts(records, timeout) {
+    for (file, chart) in
+        frontier::charts(records, timeout).into_iter().chain(anytime::charts(records, timeout))
+    {
         write(&out_dir.join(&file), &chart.render());
         files.push(file);
     }
@@ -349,9 +356,12 @@ fn main() -> ExitCode {
         .unwrap_or_else(|| crate_dir.join("../shared/benchmarks/movingai"));
     let out_dir = args.out.clone().unwrap_or_else(|| crate_dir.join("target/bench"));
     let matrix_name = if args.full { MatrixName::Full } else { args.matrix };
-    let timeout = args.timeout.unwrap_or(if matrix_name == MatrixName::Frontier { 30.0 } else { 60.0 });
-    if !peer_programs(&args).is_empty() && matrix_name != MatrixName::Frontier && args.report.is_none() {
-        eprintln!("suite: error: --cbsh, --eecbs and --lacam run with --matrix frontier only");
+    let frontier = matches!(matrix_name, MatrixName::Frontier | MatrixName::Crowded);
+    let timeout = args.timeout.unwrap_or(if frontier { 30.0 } else { 60.0 });
+    let lacam_alone = matrix_name == MatrixName::Crowded && args.cbsh.is_none() && args.eecbs.is_none();
+    let peers_run_here = matrix_name == MatrixName::Frontier || lacam_alone;
+    if !peer_programs(&args).is_empty() && !peers_run_here && args.report.is_none() {
+        eprintln!("suite: error: --cbsh, --eecbs and --lacam run with --matrix frontier only (--lacam also with crowded)");
         return ExitCode::from(2);
     }
     let plan = plan(&args, matrix_name, &root);
@@ -423,7 +433,7 @@ fn main() -> ExitCode {
     };
     let files = pictures(&records, timeout, &out_dir);
     // The formula-size report measures the default matrix's instances, not the frontier's.
-    let no_sizes = args.no_sizes || matrix_name == MatrixName::Frontier;
+    let no_sizes = args.no_sizes || frontier;
     let sizes = if no_sizes { String::new() } else { sizes::report(&root) };
     let mut problems = report::checks(&records);
     problems.extend(sizes::check(&records));
@@ -437,7 +447,11 @@ fn main() -> ExitCode {
     let ablation = section("Encoding choices", report::encoding_ablation(&records));
     let engine_ablation = section("Engine techniques", report::engine_ablation(&records));
     let lazy = section("Lazy conflicts (bounded and unbounded)", report::lazy_conflicts(&records));
-    let frontier = frontier::tables(&records, timeout);
+    let mut frontier = frontier::tables(&records, timeout);
+    let against = anytime::table(&records, timeout);
+    if !against.is_empty() {
+        frontier.push_str(&format!("\n### Anytime: cost against time beside LaCAM3's\n\n{against}"));
+    }
     if !frontier.is_empty() {
         write(&out_dir.join("frontier.md"), &format!("# Frontier\n\n{info}\n{frontier}"));
     }

@@ -535,6 +535,49 @@ pub const FRONTIER_BOUNDED: [&str; 6] =
 pub const FRONTIER_UNBOUNDED: [&str; 5] =
     ["den520d", "warehouse-20-40-10-2-1", "random-32-32-10", "room-64-64-8", "maze-32-32-4"];
 
+/// The crowded rows of `frontier-crowded`: each map at its scens' largest K (all of a
+/// scen's agents, 1000 at most), where a first plan's detours cost most.
+pub const CROWDED: [(&str, usize); 12] = [
+    ("room-64-64-8", 1000),
+    ("maze-32-32-2", 333),
+    ("empty-16-16", 128),
+    ("ht_mansion_n", 1000),
+    ("lt_gallowstemplar_n", 1000),
+    ("den312d", 1000),
+    ("random-32-32-10", 461),
+    ("lak303d", 1000),
+    ("empty-32-32", 512),
+    ("empty-48-48", 1000),
+    ("random-64-64-20", 1000),
+    ("room-64-64-16", 1000),
+];
+
+/// The crowded suite: each row of [`CROWDED`] on its held-out `-random-2` scen, with our
+/// first plan (unbounded) and anytime, and LaCAM3's first plan and anytime if `lacam`,
+/// each with every core and pinned to one. Its report sets the anytime rows' cost at
+/// half the timeout and at the end beside LaCAM3's (module `frontier`).
+pub fn crowded_matrix(lacam: bool) -> Vec<Ladder> {
+    let ours = [
+        Config::new(Algo::Unbounded, "embedded"),
+        Config { anytime: true, ..Config::new(Algo::Optimal, "embedded") },
+    ];
+    let theirs =
+        [Config::peer("lacam3", Algo::Unbounded, false), Config::peer("lacam3", Algo::Unbounded, true)];
+    let configs: Vec<Config> = ours
+        .into_iter()
+        .chain(theirs.into_iter().filter(|_| lacam))
+        .flat_map(|c| [c, c.one_core()])
+        .collect();
+    let mut out = Vec::new();
+    for (map, k) in CROWDED {
+        for &config in &configs {
+            let scen = format!("{map}-random-2");
+            out.push(Ladder { config, map, scen, ks: vec![k], keep_going: false, set: "frontier-crowded" });
+        }
+    }
+    out
+}
+
 /// The frontier's K ladder: steps of 10 up to 100, of 25 up to 300, of 50 up to 1000
 /// (cut at the scen's number of agents by the runner).
 pub fn frontier_ladder() -> Vec<usize> {

@@ -8,9 +8,12 @@
 //!   `--suboptimality 1+eps`); the last line of the stats CSV holds `runtime` (their
 //!   own seconds), `solution cost` (-1: time limit, -2: no solution) and `min f value`
 //!   (the proven lower bound).
-//! - LaCAM3: `-m MAP -i SCEN -N K -t SECS -o RESULT -l -v 0 --no-multi-thread`, with
-//!   `--no-star` for the first plan only; the result file's `solved`, `soc`, `soc_lb` and
-//!   `comp_time` (milliseconds). Its `-t` takes whole seconds: the limit is rounded up.
+//! - LaCAM3: `-m MAP -i SCEN -N K -t SECS -o RESULT -l -v 0`, with `--no-multi-thread`
+//!   when the row is pinned to one core (its default threads otherwise, as a user with
+//!   the cores runs it) and `--no-star` for the first plan only; the result file's
+//!   `solved`, `soc`, `soc_lb` and `comp_time` (milliseconds). Its `-t` takes whole
+//!   seconds: the limit is rounded up. Its checkpoints count the sum of loss, not the
+//!   sum of costs, so its cost against time is its plan at the end alone.
 
 use crate::matrix::{Algo, Config};
 use mapf_sat::batch::{self, Status};
@@ -123,7 +126,9 @@ pub fn run(
         let mut a: Vec<String> = ["-m", &map, "-i", &scen, "-N", &k, "-t", &t, "-o", &out, "-l", "-v", "0"]
             .map(str::to_owned)
             .into();
-        a.push("--no-multi-thread".to_owned());
+        if config.cores == 1 {
+            a.push("--no-multi-thread".to_owned());
+        }
         if !config.anytime {
             a.push("--no-star".to_owned());
         }

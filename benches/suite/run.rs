@@ -49,6 +49,9 @@ pub struct Outcome {
     /// The row's MAPF Tracker row (`--tracker`), from the plan JSON mapf-batch's runner
     /// kept: its plan or limit result (`None`: it printed none).
     pub tracker: Option<tracker::Row>,
+    /// The plan's cost against time, as (seconds, sum of costs), cheaper each: ours from
+    /// the plan file's `bounds`; a peer's as far as it says (LaCAM3: its plan at the end).
+    pub curve: Vec<(f64, u64)>,
 }
 
 impl std::ops::Deref for Outcome {
@@ -69,6 +72,7 @@ impl Outcome {
             runs: Vec::new(),
             stored_share: None,
             tracker: None,
+            curve: Vec::new(),
         }
     }
 
@@ -174,7 +178,14 @@ pub fn run(env: &Env, config: &Config, scen: &str, k: usize) -> Outcome {
         };
         let row =
             crate::peers::run(&env.scratch, env.batch.timeout, config, program, &map_file, &scen_file, k);
-        return Outcome { runs: vec![row.wall_seconds], row, ran: true, ..Outcome::skipped() };
+        let curve = match (row.sum_of_costs, row.status()) {
+            // Its own seconds where it says them (LaCAM3's first plan: its comp_time).
+            (Some(cost), batch::Status::Solved) => {
+                vec![(if row.solve_seconds > 0.0 { row.solve_seconds } else { row.wall_seconds }, cost)]
+            }
+            _ => Vec::new(),
+        };
+        return Outcome { runs: vec![row.wall_seconds], row, ran: true, curve, ..Outcome::skipped() };
     }
     let (scen_name, eps, args) =
         (scen_file.display().to_string(), config.eps(), config.extra_args().join(" "));
@@ -207,7 +218,28 @@ pub fn run(env: &Env, config: &Config, scen: &str, k: usize) -> Outcome {
             std::iter::once(env.batch.drive.display().to_string()).chain(task.drive_args()).collect();
         write_seconds(env, config, &scen_file, k, &row.trace, &argv).unwrap_or(0.0)
     };
-    Outcome { runs: vec![row.wall_seconds], row, ran: true, write, stored_share: None, tracker }
+    let curve = row.plan.as_deref().map_or_else(Vec::new, curve);
+    Outcome { runs: vec![row.wall_seconds], row, ran: true, write, stored_share: None, tracker, curve }
+}
+
+/// Returns the cost against time a plan file's `bounds` list: each cheaper plan's
+/// (seconds, cost).
+fn curve(plan_json: &str) -> Vec<(f64, u64)> {
+    let Ok(plan) = serde_json::from_str::<serde_json::Value>(plan_json) else { return Vec::new() };
+    let mut out: Vec<(f64, u64)> = Vec::new();
+    for b in plan["bounds"].as_array().into_iter().flatten() {
+        if let (Some(s), Some(c)) = (b["seconds"].as_f64(), b["cost"].as_u64()) {
+            if out.last().map_or(true, |l| c < l.1) {
+                out.push((s, c));
+            }
+        }
+    }
+    out
+}
+
+/// Returns the cost of `curve` at `seconds`: its last plan by then.
+pub fn cost_at(curve: &[(f64, u64)], seconds: f64) -> Option<u64> {
+    curve.iter().take_while(|p| p.0 <= seconds).last().map(|p| p.1)
 }
 
 fn parse_enum<T: mapf_sat::names::Named>(s: &str) -> Result<T, String> {

@@ -9,7 +9,7 @@ use mapf_sat::batch::{self, csvline, Status};
 pub const CSV_HEADER: &str =
     "set,map,scen,k,algorithm,eps,model,solver,cardinality,amo,one_position,jobs,engine,technique,status,\
 solved,sum_of_costs,lower_bound,ratio,makespan,wall_seconds,encode_seconds,write_seconds,solve_seconds,\
-encode_share,variables,clauses,iterations,peak_mib,load1,runs,message,anytime,peer,cores";
+encode_share,variables,clauses,iterations,peak_mib,load1,runs,message,anytime,peer,cores,curve";
 
 /// Returns `results.csv`.
 pub fn csv(records: &[Record]) -> String {
@@ -58,6 +58,7 @@ pub fn csv(records: &[Record]) -> String {
             c.anytime.to_string(),
             c.peer.unwrap_or("").to_owned(),
             c.cores.to_string(),
+            o.curve.iter().map(|(s, c)| format!("{s:.3}:{c}")).collect::<Vec<_>>().join(";"),
         ];
         s.push_str(&csvline::line(&fields));
         s.push('\n');
@@ -87,6 +88,7 @@ pub fn from_csv(text: &str) -> Result<Vec<Record>, String> {
     let engine_col = col("engine").ok();
     let technique_col = col("technique").ok();
     let (anytime_col, peer_col, cores_col) = (col("anytime").ok(), col("peer").ok(), col("cores").ok());
+    let curve_col = col("curve").ok();
     // Before `--jobs` the stored share was (encode + write) / wall: compute those again.
     let share_col = jobs_col.and(col("encode_share").ok());
     let names = [
@@ -189,6 +191,14 @@ pub fn from_csv(text: &str) -> Result<Vec<Record>, String> {
             runs: get(24).split(';').filter_map(|w| w.parse().ok()).collect(),
             stored_share: share_col.and_then(|c| f.get(c)).and_then(|x| x.parse().ok()),
             tracker: None,
+            curve: optional(curve_col)
+                .unwrap_or("")
+                .split(';')
+                .filter_map(|p| {
+                    let (s, c) = p.split_once(':')?;
+                    Some((s.parse().ok()?, c.parse().ok()?))
+                })
+                .collect(),
         };
         out.push(Record {
             set: intern(
@@ -203,6 +213,7 @@ pub fn from_csv(text: &str) -> Result<Vec<Record>, String> {
                     "lazy-conflicts",
                     "frontier-bounded",
                     "frontier-unbounded",
+                    "frontier-crowded",
                 ],
             ),
             config,
