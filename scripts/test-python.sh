@@ -30,8 +30,11 @@ fi
 (cd python && cargo fmt --check && cargo clippy --locked --all-targets -- -D warnings)
 pip=("$work/venv/bin/python" -m pip --disable-pip-version-check)
 "${pip[@]}" install --quiet ./python pytest numpy pogema hypothesis
-[ -x target/debug/mapf-drive ] || cargo build --locked --bin mapf-drive
-export MAPF_DRIVE="$root/target/debug/mapf-drive"
+# Where cargo builds: $CARGO_TARGET_DIR if set (relative to the root), else target/.
+target="${CARGO_TARGET_DIR:-target}"
+[[ $target == /* ]] || target="$root/$target"
+[ -x "$target/debug/mapf-drive" ] || cargo build --locked --bin mapf-drive
+export MAPF_DRIVE="$target/debug/mapf-drive"
 rc=0
 # From the root, not python/: there the source folder mapf_sat/ (without the compiled
 # module) would shadow the installed package.
