@@ -68,15 +68,10 @@ fn ratio(a: Option<u64>, b: Option<u64>) -> String {
     }
 }
 
-/// Returns a row's plan, if it has one: (seconds, cost), its own seconds for a peer.
+/// Returns a row's plan, if it has one: the last point of its curve (ours: from the
+/// search's start; a peer's: its own seconds).
 fn plan(r: Option<&Record>) -> Option<(f64, u64)> {
-    let r = r.filter(|r| r.answered())?;
-    let s = if r.config.peer.is_some() && r.out.solve_seconds > 0.0 {
-        r.out.solve_seconds
-    } else {
-        r.out.wall_seconds
-    };
-    Some((s, r.out.sum_of_costs?))
+    r.filter(|r| r.answered())?.out.curve.last().copied()
 }
 
 /// Returns the Markdown table of every instance with an anytime row (empty if none).
