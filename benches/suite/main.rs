@@ -358,8 +358,11 @@ fn main() -> ExitCode {
     let matrix_name = if args.full { MatrixName::Full } else { args.matrix };
     let frontier = matches!(matrix_name, MatrixName::Frontier | MatrixName::Crowded);
     let timeout = args.timeout.unwrap_or(if frontier { 30.0 } else { 60.0 });
-    let lacam_alone = matrix_name == MatrixName::Crowded && args.cbsh.is_none() && args.eecbs.is_none();
-    let peers_run_here = matrix_name == MatrixName::Frontier || lacam_alone;
+    let peers_run_here = match matrix_name {
+        MatrixName::Frontier => true,
+        MatrixName::Crowded => args.cbsh.is_none() && args.eecbs.is_none(),
+        _ => false,
+    };
     if !peer_programs(&args).is_empty() && !peers_run_here && args.report.is_none() {
         eprintln!("suite: error: --cbsh, --eecbs and --lacam run with --matrix frontier only (--lacam also with crowded)");
         return ExitCode::from(2);

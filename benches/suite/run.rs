@@ -225,13 +225,13 @@ pub fn run(env: &Env, config: &Config, scen: &str, k: usize) -> Outcome {
 /// Returns the cost against time a plan file's `bounds` list: each cheaper plan's
 /// (seconds, cost).
 fn curve(plan_json: &str) -> Vec<(f64, u64)> {
-    let Ok(plan) = serde_json::from_str::<serde_json::Value>(plan_json) else { return Vec::new() };
+    let bounds = serde_json::from_str::<serde_json::Value>(plan_json)
+        .and_then(|mut plan| serde_json::from_value::<Vec<mapf_sat::plan::Bound>>(plan["bounds"].take()))
+        .unwrap_or_default();
     let mut out: Vec<(f64, u64)> = Vec::new();
-    for b in plan["bounds"].as_array().into_iter().flatten() {
-        if let (Some(s), Some(c)) = (b["seconds"].as_f64(), b["cost"].as_u64()) {
-            if out.last().map_or(true, |l| c < l.1) {
-                out.push((s, c));
-            }
+    for (s, c) in bounds.iter().filter_map(|b| Some((b.seconds, b.cost?))) {
+        if out.last().map_or(true, |l| c < l.1) {
+            out.push((s, c));
         }
     }
     out

@@ -179,27 +179,22 @@ pub(super) fn run(
             ));
         }
         let iterations = iterations.into_inner().unwrap_or_default();
-        let mut bounds =
-            std::mem::take(&mut *history.lock().unwrap_or_else(std::sync::PoisonError::into_inner));
+        let mut answer = finish(config, dist, &incumbent, searched, failure, iterations);
+        let objective = |sum_of_costs: u64, span: u64| if makespan { span } else { sum_of_costs };
+        let (slot, cost, lower_bound) = match &mut answer {
+            Ok(o) => (&mut o.bounds, Some(objective(o.sum_of_costs, o.makespan)), o.lower_bound),
+            Err(Error::Stopped(p)) => {
+                (&mut p.bounds, p.best.as_ref().map(|b| objective(b.1, b.2)), p.lower_bound)
+            }
+            Err(_) => return answer,
+        };
+        *slot = std::mem::take(&mut *history.lock().unwrap_or_else(std::sync::PoisonError::into_inner));
         // The list ends with the answer's own pair (the SAT side's proof is not the
         // incumbent's; the last improvements may have come within the throttle).
-        let mut end = |cost: Option<u64>, lower_bound: u64| {
-            if bounds.last().map_or(true, |b| (b.cost, b.lower_bound) != (cost, lower_bound)) {
-                bounds.push(Bound { seconds: started.elapsed().as_secs_f64(), cost, lower_bound });
-            }
-            std::mem::take(&mut bounds)
-        };
-        let objective = |sum_of_costs: u64, makespan_: u64| if makespan { makespan_ } else { sum_of_costs };
-        match finish(config, dist, &incumbent, searched, failure, iterations) {
-            Ok(o) => {
-                Ok(Outcome { bounds: end(Some(objective(o.sum_of_costs, o.makespan)), o.lower_bound), ..o })
-            }
-            Err(Error::Stopped(p)) => {
-                let cost = p.best.as_ref().map(|b| objective(b.1, b.2));
-                Err(Error::Stopped(Box::new(Partial { bounds: end(cost, p.lower_bound), ..*p })))
-            }
-            Err(e) => Err(e),
+        if slot.last().map_or(true, |b| (b.cost, b.lower_bound) != (cost, lower_bound)) {
+            slot.push(Bound { seconds: started.elapsed().as_secs_f64(), cost, lower_bound });
         }
+        answer
     })
 }
 

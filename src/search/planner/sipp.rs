@@ -132,13 +132,11 @@ fn late_waits(mut path: Vec<Vertex>, reserved: &Reservations, pebble: bool) -> V
             if path[t + 1] != v || w == v {
                 continue;
             }
-            // At w one step earlier: free then, nobody swapping with us, and in the
-            // pebble model nobody leaving w as we enter.
+            // At w one step earlier: free then, and in the pebble model nobody leaving w
+            // as we enter. No swap can arise: nobody else is at v at t + 1, where the
+            // path still has us.
             let t1 = t as u32 + 1;
-            let leaving = reserved.at(t1 - 1, w);
-            let free = reserved.at(t1, w).is_none()
-                && (leaving.is_none() || (!pebble && leaving != reserved.at(t1, v)));
-            if free {
+            if reserved.at(t1, w).is_none() && !(pebble && reserved.at(t1 - 1, w).is_some()) {
                 path[t + 1] = w;
                 moved = true;
             }
